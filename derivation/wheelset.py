@@ -1,0 +1,263 @@
+"""A.3, A.4 and A.6: the wheelset's Newton-Euler equations, its normal loads, and the final lateral and yaw equations.
+
+The order follows Appendix A: forces and moments on the free body (A.3.6-A.3.12), the normal loads from the vertical
+and roll equations (A.4.3-A.4.6), the gravitational stiffness force and moment (A.6.3-A.6.17), and the lateral and yaw
+equations of A.6.18-A.6.19.  Every approximation on the way is a named step (see :data:`GENERAL_ASSUMPTIONS`) applied
+to the exact equations, so the general equations are derived, not typed in.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from . import contact as ct
+from .axes import axes as ax
+from .kinematics import angular_momentum_rate, betadot, contact_arm_left, contact_arm_right
+from .ordering import SMALL_ANGLES, eps, leading_order, mark, truncate, unmask_inclinations
+from .symbols import (CREEP_FORCES, Delta_c, Delta_cpsi, Delta_L, Delta_psi, F_susp_x, F_susp_y, F_susp_z, L_A, M,
+                      M_susp_x, M_susp_y, M_susp_z, a, dy, s_L, s_R, yddot, zddot)
+
+__all__ = [
+    "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",
+    "Fz_star", "Mphi_star", "newton_euler", "normal_load_problem", "normal_loads", "Assumption",
+    "GENERAL_ASSUMPTIONS", "GeneralEquations", "general_equations", "gravitational_definitions",
+]
+
+# Tags on the contributions to the normal-load problem, so that A.6.5-A.6.8 and A.6.13 can remove them by name.
+tau_inertia = sp.Symbol("tau_inertia")                 # M z'' and dH/dt . i''' in the vertical and roll equations
+tau_vertical_creep = sp.Symbol("tau_vertical_creep")   # vertical components of the creep forces
+tau_creep_moment = sp.Symbol("tau_creep_moment")       # spin creep moments
+tau_suspension = sp.Symbol("tau_suspension")           # suspension force and moment (zero at equilibrium)
+NORMAL_LOAD_TAGS = (tau_inertia, tau_vertical_creep, tau_creep_moment, tau_suspension)
+
+#: right-hand sides of the normal-load problem: n_L + n_R = F_z*, roll moment of the normal forces = M_phi* (A.4)
+Fz_star, Mphi_star = sp.symbols("F_z^* M_phi^*", real=True)
+
+
+@dataclass(frozen=True)
+class Assumption:
+    """One named approximation of the derivation.
+
+    Attributes
+    ----------
+    name : str
+        Short identifier (used by ``railgen equations`` and in comparisons).
+    statement : str
+        What is assumed, in words.
+    seed : str
+        Where the thesis states it.
+    """
+
+    name: str
+    statement: str
+    seed: str
+
+
+GENERAL_ASSUMPTIONS = (
+    Assumption("no_contact_shift", "the contact points' lateral shifts Delta_L, Delta_R are small against a", "A.6.18"),
+    Assumption("quasi_static_normal_load",
+               "in the normal-load problem the inertia, the suspension's vertical force and roll moment (zero at "
+               "equilibrium), the creep forces' vertical components and the spin moments are neglected, so F_z* = L_A",
+               "A.6.5-A.6.8, A.6.13"),
+    Assumption("normal_load_arms_leading_order",
+               "the arms of the normal-load problem and of the normal forces are taken to leading order in the small "
+               "yaw and roll angles", "A.6.4, A.6.16"),
+    Assumption("one_wheel_on_flange",
+               "products of both wheels' contact-angle tangents are neglected (at most one wheel is on its flange), "
+               "which removes Delta_c and Delta_cpsi", "A.6.12, A.6.17"),
+    Assumption("small_yaw_and_roll",
+               "first order in the yaw angle and in the roll angle where it stands alone (not in delta_L + phi, "
+               "delta_R - phi), with their rates; spin at its nominal value V/r0", "A.3.5, A.6.18"),
+    Assumption("yaw_second_order_creep",
+               "in the yaw equation, creep forces multiplied by a small angle are of higher order against a F'_x and "
+               "M'_z and are neglected", "A.6.19"),
+)
+
+
+def _residuals(arm_left: sp.Matrix, arm_right: sp.Matrix, tagged: bool) -> tuple[sp.Matrix, sp.Matrix]:
+    """Translational and rotational residuals (inertia minus applied), A.3.7-A.3.12, with optional tags."""
+    tin, tvc, tcm, ts = NORMAL_LOAD_TAGS if tagged else (1, 1, 1, 1)
+    vert = sp.diag(1, 1, tvc)
+    FL, FR = vert * ct.creep_force_left, vert * ct.creep_force_right
+    NL, NR = ct.normal_force_left, ct.normal_force_right
+    F_susp = sp.Matrix([F_susp_x, F_susp_y, ts * F_susp_z])
+    M_susp = sp.Matrix([ts * M_susp_x, M_susp_y, M_susp_z])
+    weight = -L_A * ax.k3                                                    # axle load (A.3.9)
+    acceleration = sp.Matrix([0, yddot, tin * zddot])                        # longitudinal motion decouples (A.6)
+    forces = FL + FR + NL + NR + F_susp + weight
+    moments = (arm_left.cross(FL + NL) + arm_right.cross(FR + NR)
+               + tcm * (ct.creep_moment_left + ct.creep_moment_right) + M_susp)
+    H_rate = angular_momentum_rate().subs(betadot, 0)
+    H_rate = sp.Matrix([tin * H_rate[0], H_rate[1], H_rate[2]])
+    return M * acceleration - forces, H_rate - moments
+
+
+def newton_euler(contact_shift: bool = True) -> dict[str, sp.Expr]:
+    """The six Newton-Euler equations of the wheelset in the equilibrium axes (A.3.7-A.3.12), as residuals.
+
+    Parameters
+    ----------
+    contact_shift : bool
+        Keep the contact points' lateral shifts (the thesis's Delta_L, Delta_R of A.3.6b).
+
+    Returns
+    -------
+    dict
+        ``longitudinal``, ``lateral``, ``vertical``, ``roll``, ``spin``, ``yaw``: inertia minus applied forces, in
+        terms of the normal-force vertical components ``n_L``, ``n_R`` (unknowns of the normal-load problem).
+    """
+    arms = _arms(contact_shift)
+    trans, rot = _residuals(*arms, tagged=False)
+    names = ("longitudinal", "lateral", "vertical", "roll", "spin", "yaw")
+    return dict(zip(names, [*trans, *rot]))
+
+
+def _arms(contact_shift: bool) -> tuple[sp.Matrix, sp.Matrix]:
+    if contact_shift:
+        return contact_arm_left, contact_arm_right
+    return contact_arm_left.subs({s_L: 0, s_R: 0}), contact_arm_right.subs({s_L: 0, s_R: 0})
+
+
+def normal_load_problem(arm_left: sp.Matrix, arm_right: sp.Matrix,
+                        tags: dict | None = None) -> tuple[sp.Matrix, sp.Matrix, sp.Expr, sp.Expr]:
+    """The vertical (A.3.9) and roll (A.3.10) equations as a linear problem A n = (F_z*, M_phi*) in n_L, n_R.
+
+    Returns ``(A, n, F_z*, M_phi*)`` with the right-hand sides as expressions (tags applied).
+    """
+    trans, rot = _residuals(arm_left, arm_right, tagged=True)
+    if tags:
+        trans, rot = trans.subs(tags), rot.subs(tags)
+    vertical, roll_ = trans[2], rot[0]
+    n = sp.Matrix([ct.n_L, ct.n_R])
+    zero = {ct.n_L: 0, ct.n_R: 0}
+    F_rhs, M_rhs = vertical.subs(zero), roll_.subs(zero)
+    A = sp.Matrix([[-sp.diff(vertical, ct.n_L), -sp.diff(vertical, ct.n_R)],
+                   [-sp.diff(roll_, ct.n_L), -sp.diff(roll_, ct.n_R)]])
+    return A, n, F_rhs, M_rhs
+
+
+def normal_loads(A: sp.Matrix) -> tuple[sp.Expr, sp.Expr]:
+    """Solve A n = (F_z*, M_phi*) by Cramer's rule (A.4.3, A.4.4): n_L = N_L cos(delta_L+phi), n_R = N_R cos(...)."""
+    det = A.det()
+    n_L = (Fz_star * A[1, 1] - A[0, 1] * Mphi_star) / det
+    n_R = (A[0, 0] * Mphi_star - A[1, 0] * Fz_star) / det
+    return n_L, n_R
+
+
+def _drop_tangent_products(numerator: sp.Expr) -> sp.Expr:
+    """Remove the terms with both contact-angle tangents (the Delta_c and Delta_cpsi parts, A.6.11, A.6.17)."""
+    e = sp.expand(numerator)
+    return sp.Add(*[term for term in sp.Add.make_args(e) if not (term.has(ct.tan_L) and term.has(ct.tan_R))])
+
+
+def _split_numerator(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """Write expr = (F_z* p + M_phi* q)/D and return (p, q, D)."""
+    num, den = sp.fraction(sp.together(expr))
+    num = sp.expand(num)
+    return num.coeff(Fz_star), num.coeff(Mphi_star), den
+
+
+@dataclass(frozen=True)
+class GeneralEquations:
+    """The general wheelset equations (A.6.18, A.6.19) and what they were built from.
+
+    Attributes
+    ----------
+    lateral, yaw : sympy.Expr
+        Residuals (inertia minus applied forces) of the lateral and yaw equations, with the creep forces as symbols
+        and the gravitational functions Delta_L, Delta_psi as named functions of the excursion.
+    definitions : dict
+        Named geometric function -> its derived expression in the rail geometry (A.6.9-A.6.11, A.6.17).
+    normal_load_static : tuple
+        (n_L, n_R): the static vertical components of the normal loads (A.4.5, A.4.6), for the creep saturation.
+    assumptions : tuple of Assumption
+    """
+
+    lateral: sp.Expr
+    yaw: sp.Expr
+    definitions: dict
+    normal_load_static: tuple
+    assumptions: tuple
+
+
+def gravitational_definitions() -> dict:
+    """Derive Delta_L, Delta_psi, Delta_c, Delta_cpsi (A.6.9-A.6.11, A.6.17) from the normal-load solution.
+
+    The normal-load problem with leading-order arms (A.6.4) is solved by Cramer's rule; the net lateral component of
+    the normal forces, F_grav = -(N_L + N_R) . j''' (A.6.3), is F_z* (Delta_L + Delta_c/a) + (M_phi*/a) Delta_psi, and
+    their yaw moment is -a psi [F_z* (Delta_psi - Delta_cpsi) + (M_phi*/a) Delta_L] (A.6.16).
+    """
+    return _gravitational()[0]
+
+
+@lru_cache(maxsize=None)
+def _gravitational():
+    arm_left, arm_right = _leading_arms()
+    A, _, _, _ = normal_load_problem(arm_left, arm_right)
+    nL, nR = normal_loads(A)
+    NL = ct.normal_force_left.subs(ct.n_L, nL)
+    NR = ct.normal_force_right.subs(ct.n_R, nR)
+    F_grav = -(NL[1] + NR[1])                                                  # A.6.3
+    M_grav = -(arm_left.cross(NL)[2] + arm_right.cross(NR)[2])                 # A.6.15
+    pF, pM, D = _split_numerator(F_grav)
+    qF, qM, E = _split_numerator(M_grav)
+    psi_factor = -a * SMALL_ANGLES[0]
+    definitions = {
+        Delta_L: _drop_tangent_products(pF) / D,                               # A.6.9
+        Delta_psi: a * pM / D,                                                 # A.6.10
+        Delta_c: a * (pF - _drop_tangent_products(pF)) / D,                    # A.6.11
+        Delta_cpsi: -(sp.expand(qF / psi_factor) - _drop_tangent_products(sp.expand(qF / psi_factor))) / E,  # A.6.17
+    }
+    # the yaw moment's coefficients must be the same functions (a check on the derivation, not an assumption)
+    yaw_F = _drop_tangent_products(sp.expand(qF / psi_factor)) / E
+    yaw_M = a * sp.expand(qM / psi_factor) / E
+    assert sp.simplify(yaw_F - definitions[Delta_psi]) == 0, "A.6.16: yaw moment coefficient is not Delta_psi"
+    assert sp.simplify(yaw_M - definitions[Delta_L]) == 0, "A.6.16: yaw moment coefficient is not Delta_L"
+    named_F_grav = Fz_star * Delta_L + Mphi_star * Delta_psi / a                   # A.6.12
+    named_M_grav = psi_factor * (Fz_star * Delta_psi + Mphi_star * Delta_L / a)     # A.6.16 without Delta_cpsi
+    static = tuple(sp.simplify(n.subs({Fz_star: L_A, Mphi_star: 0})) for n in (nL, nR))   # A.4.5, A.4.6
+    return definitions, named_F_grav, named_M_grav, static
+
+
+def _leading_arms() -> tuple[sp.Matrix, sp.Matrix]:
+    """Contact arms without contact shift, each component to leading order in the small angles (A.6.4)."""
+    left, right = _arms(contact_shift=False)
+    return (left.applyfunc(lambda c: leading_order(c, SMALL_ANGLES)),
+            right.applyfunc(lambda c: leading_order(c, SMALL_ANGLES)))
+
+
+def _drop_small_creep_terms(expr: sp.Expr) -> sp.Expr:
+    """Yaw: first order in the small angles, without creep forces multiplied by a small angle (A.6.19)."""
+    e = mark(expr, SMALL_ANGLES)
+    c0 = e.subs(eps, 0)
+    c1 = sp.expand(sp.diff(e, eps).subs(eps, 0))
+    c1 = sp.Add(*[term for term in sp.Add.make_args(c1) if not term.has(*CREEP_FORCES)])
+    return unmask_inclinations(c0 + c1)
+
+
+@lru_cache(maxsize=None)
+def general_equations() -> GeneralEquations:
+    """Derive the general lateral and yaw equations A.6.18, A.6.19 from the Newton-Euler equations.
+
+    Steps, each an entry of :data:`GENERAL_ASSUMPTIONS`: drop the contact shifts; solve the quasi-static normal-load
+    problem with leading-order arms; express the normal forces through the gravitational stiffness functions without
+    the tangent products; keep first order in yaw and roll; in yaw drop creep forces times small angles.
+    """
+    definitions, F_grav, M_grav, static = _gravitational()
+    arm_left, arm_right = _leading_arms()
+    quasi_static = {tag: 0 for tag in NORMAL_LOAD_TAGS}
+    _, _, F_rhs, M_rhs = normal_load_problem(arm_left, arm_right, quasi_static)
+    normal_rhs = {Fz_star: F_rhs, Mphi_star: M_rhs}                              # F_z* = L_A (A.6.13), A.6.7
+
+    trans, rot = _residuals(*_arms(contact_shift=False), tagged=False)
+    no_normal = {ct.n_L: 0, ct.n_R: 0}
+    # Lateral (A.6.1): Newton in j''' with the normal forces' lateral components written as -F_grav
+    lateral = trans[1].subs(no_normal) + F_grav.subs(normal_rhs)
+    lateral = sp.expand(truncate(lateral, SMALL_ANGLES, order=1))
+    # Yaw (A.6.2): Euler in k''' with the normal forces' moment written as -M_grav
+    yaw_ = rot[2].subs(no_normal) + M_grav.subs(normal_rhs)
+    yaw_ = sp.expand(_drop_small_creep_terms(yaw_))
+    return GeneralEquations(lateral=lateral, yaw=yaw_, definitions=definitions,
+                            normal_load_static=static, assumptions=GENERAL_ASSUMPTIONS)
