@@ -17,13 +17,14 @@ from functools import lru_cache
 import sympy as sp
 
 from . import contact as ct
-from .creep import kalker_linear
+from .creep import creep_law as _creep_law
+from .creep import kalker_linear, saturated_forces
 from .kinematics import reduced_creepages
 from .ordering import drop_nonlinear_kinematics, leading_order
 from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETRY, I_wx, I_wy, L_A, M, f11, f12,
                       f22, f33, Delta, Delta_1, Delta_2, Delta_3, Delta_4,
                       Delta_L, Delta_N, Delta_psi, F_Lx, F_Ly, F_Rx, F_Ry, F_susp_y, M_Lz, M_Rz, M_susp_z, a, a1,
-                      delta0, delta_L, delta_m, delta_R, dy, lam, phi, phidot, r0, r_L, r_m, r_R, s_L, s_R, y, y_r,
+                      delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, r0, r_L, r_m, r_R, s_L, s_R, y, y_r,
                       y_rdot, ydot)
 from .wheelset import GENERAL_ASSUMPTIONS, Assumption, general_equations
 
@@ -128,11 +129,18 @@ class WheelsetEquations:
     level : Level
     lateral, yaw : sympy.Expr
         Residuals: the equation is ``residual = 0``; inertia terms positive, the suspension force F_susp_y (moment
-        M_susp_z) and, at the conical level, the track input u_L (u_psi) with negative sign.
+        M_susp_z) with negative sign.  The rail's displacement y_r enters through the excursion (or, at the linear
+        levels, explicitly).
     definitions : dict
         Named geometric function -> expression in the rail geometry, for every named function used.
     track_inputs : dict
-        ``{"u_L": expr, "u_psi": expr}`` at the conical level (A.8.23, A.8.24), else empty.
+        ``{"u_L": expr, "u_psi": expr}`` at the conical level (A.8.23, A.8.24), else empty: the terms of the
+        residuals in y_r, ydot_r, moved to the right-hand side.
+    creep_law : str
+        ``linear_kalker`` (every level below ``general`` has it built in) or ``heuristic_saturation``.
+    creep_forces : dict
+        At the ``general`` level with a creep law: creep force symbol -> its expression in the motion and geometry
+        (creepages A.7.10-A.7.11; for the saturation, normal loads from A.4.5-A.4.6).  Empty otherwise.
     """
 
     level: Level
@@ -140,14 +148,21 @@ class WheelsetEquations:
     yaw: sp.Expr
     definitions: dict
     track_inputs: dict = field(default_factory=dict)
+    creep_law: str = "linear_kalker"
+    creep_forces: dict = field(default_factory=dict)
+
+    def with_creep_forces(self, which: str) -> sp.Expr:
+        """The ``lateral`` or ``yaw`` residual with the creep forces replaced by the level's creep law."""
+        return getattr(self, which).subs(self.creep_forces)
 
     def equations(self) -> dict[str, sp.Eq]:
         """``{"lateral": Eq, "yaw": Eq}`` with the applied suspension force/moment (and track input) on the right."""
-        u = sp.Symbol("u_L"), sp.Symbol("u_psi")
-        rhs_lat = F_susp_y + (u[0] if self.track_inputs else 0)
-        rhs_yaw = M_susp_z + (u[1] if self.track_inputs else 0)
-        return {"lateral": sp.Eq(sp.expand(self.lateral + rhs_lat), rhs_lat),
-                "yaw": sp.Eq(sp.expand(self.yaw + rhs_yaw), rhs_yaw)}
+        out = {}
+        for name, applied, key in (("lateral", F_susp_y, "u_L"), ("yaw", M_susp_z, "u_psi")):
+            u = self.track_inputs.get(key)
+            lhs = sp.expand(getattr(self, name) + applied + (u if u is not None else 0))
+            out[name] = sp.Eq(lhs, applied + (sp.Symbol(key) if u is not None else 0))
+        return out
 
     def terms(self, which: str) -> list[sp.Expr]:
         """The additive terms of the ``lateral`` or ``yaw`` residual."""
@@ -361,23 +376,40 @@ def _derived(name: str) -> tuple[sp.Expr, sp.Expr]:
     return _DERIVE[name]()
 
 
-def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> tuple[sp.Expr, sp.Expr, dict]:
-    """Move the terms in the rail's displacement and rate to the right-hand side (A.8.21-A.8.24)."""
-    split = []
-    for eq in (lat, yaw_):
-        track = sp.Add(*[t_ for t_ in sp.Add.make_args(sp.expand(eq)) if t_.has(y_r, y_rdot)])
-        split.append((sp.expand(eq - track), sp.expand(-track)))
-    (lat0, uL), (yaw0, upsi) = split
-    return lat0, yaw0, {"u_L": uL, "u_psi": upsi}
+def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:
+    """The terms in the rail's displacement and rate, moved to the right-hand side (A.8.21-A.8.24)."""
+    track = [-sp.Add(*[t_ for t_ in sp.Add.make_args(sp.expand(eq)) if t_.has(y_r, y_rdot)]) for eq in (lat, yaw_)]
+    return {"u_L": track[0], "u_psi": track[1]}
 
 
-def derive(name: str) -> WheelsetEquations:
+def general_creep_forces(law: str) -> dict:
+    """Creep forces of the general level under a creep law, from the creepages of A.7.10-A.7.11.
+
+    ``linear_kalker``: A.8.1-A.8.3.  ``heuristic_saturation``: the same forces limited by mu N (A.9.4-A.9.6) with the
+    static normal loads N = n / cos(inclination) of A.4.5, A.4.6.
+    """
+    law_ = _creep_law(law)
+    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=False))
+    if not law_.saturated:
+        return forces
+    n_L, n_R = general_equations().normal_load_static
+    N = {"L": n_L / sp.cos(ct.gamma_L), "R": n_R / sp.cos(ct.gamma_R)}
+    out = dict(forces)
+    for side, (fx, fy) in (("L", (F_Lx, F_Ly)), ("R", (F_Rx, F_Ry))):
+        out[fx], out[fy] = saturated_forces(forces[fx], forces[fy], mu * N[side])
+    return out
+
+
+def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
     """Derive the wheelset equations of a level of A.8.
 
     Parameters
     ----------
     name : str
         One of ``general``, ``linear_creep``, ``thesis``, ``small_angle``, ``linear_profile``, ``conical``.
+    creep_law : str, optional
+        At the ``general`` level, ``linear_kalker`` or ``heuristic_saturation`` fills ``creep_forces`` (the
+        equations keep the force symbols); the levels below have linear creep built in.
 
     Returns
     -------
@@ -392,9 +424,18 @@ def derive(name: str) -> WheelsetEquations:
     ['lateral', 'yaw']
     """
     lv = level(name)
+    forces: dict = {}
+    if creep_law is not None:
+        law_ = _creep_law(creep_law)
+        if name != "general" and law_.saturated:
+            raise ValueError(f"level {name!r} assumes linear creep (A.8); the creep law {creep_law!r} needs "
+                             f"level 'general'")
+        if name == "general":
+            forces = general_creep_forces(creep_law)
     lat, yaw_ = _derived(name)
     inputs = {}
     if name == "conical":
-        lat, yaw_, inputs = _track_inputs(lat, yaw_)
+        inputs = _track_inputs(lat, yaw_)
     used = {f: d for f, d in _definitions().items() if lat.has(f) or yaw_.has(f)}
-    return WheelsetEquations(level=lv, lateral=lat, yaw=yaw_, definitions=used, track_inputs=inputs)
+    return WheelsetEquations(level=lv, lateral=lat, yaw=yaw_, definitions=used, track_inputs=inputs,
+                             creep_law=creep_law or "linear_kalker", creep_forces=forces)
