@@ -73,7 +73,7 @@ def saturated_forces_numeric(F_x, F_y, mu_N):
         raise ValueError("saturated_forces_numeric: mu_N (friction coefficient times normal load) must be > 0; "
                          "a wheel with no load has lifted, which the no-lift wheelset model does not cover")
     F_bar = np.hypot(F_x, F_y) / mu_N
-    k = np.where(F_bar <= 3.0, 1.0 - F_bar / 3.0 + F_bar**2 / 27.0, 1.0 / np.where(F_bar > 0, F_bar, 1.0))
+    k = np.where(F_bar <= 3.0, 1.0 - F_bar / 3.0 + F_bar**2 / 27.0, 1.0 / np.maximum(F_bar, 3.0))
     return k * F_x, k * F_y
 
 
