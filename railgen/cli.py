@@ -54,6 +54,86 @@ def _cmd_levels(args: argparse.Namespace) -> int:
     return 0
 
 
+def _vehicle_choice(value: str):
+    """``half``/``full`` (the built-in locomotive) or a description file: (description, variants)."""
+    from .description import DescriptionError, default_description, load_description
+
+    if value in ("half", "full"):
+        return default_description(), (value,)
+    try:
+        return load_description(value), ("half", "full")
+    except DescriptionError as exc:
+        raise CLIError(str(exc)) from None
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    import time
+
+    from .models import check_model, default_model_name, generated_dir, list_models
+
+    out = args.out or generated_dir()
+    if args.check:
+        from pathlib import Path
+        folder = Path(out)
+        manifests = list_models(folder) if folder.is_dir() else []
+        stale = 0
+        present = {m["model"] for m in manifests}
+        for variant in ("half", "full"):
+            name = default_model_name(variant)
+            if not args.out and name not in present:
+                print(f"{name}: missing; generate it with: railgen generate --vehicle {variant}")
+                stale += 1
+        for m in manifests:
+            problems = check_model(m, folder / m["model"])
+            if problems:
+                stale += 1
+                print(f"{m['model']}: stale: {'; '.join(problems)}")
+            else:
+                print(f"{m['model']}: up to date")
+        return 1 if stale else 0
+    from .derivation.generate import generate
+    from .derivation.levels import LEVELS
+
+    if args.level is not None and args.level not in LEVELS:
+        raise CLIError(f"unknown level {args.level!r}; known levels: {', '.join(LEVELS)}")
+    if args.vehicle is None:
+        from .description import default_description
+        description, variants = default_description(), ("half", "full")
+    else:
+        description, variants = _vehicle_choice(args.vehicle)
+    t0 = time.perf_counter()
+    folders = generate(description, variants, args.level, out)
+    for f in folders:
+        print(f"wrote {f}")
+    print(f"generated {len(folders)} model(s) in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _cmd_models(args: argparse.Namespace) -> int:
+    from .models import check_model, generated_dir, list_models
+
+    from pathlib import Path
+    folder = Path(args.dir) if args.dir else generated_dir()
+    rows = []
+    for m in list_models(folder):
+        problems = check_model(m, folder / m["model"])
+        rows.append({"model": m["model"], "vehicle": m["vehicle"], "variant": m["variant"], "level": m["level"],
+                     "equations": m.get("level_equations"), "states": len(m["states"]),
+                     "gains": len(m["gains"]), "up_to_date": not problems, "problems": problems,
+                     "assumptions": [a["name"] for a in m["assumptions"]]})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    if not rows:
+        print(f"no generated models in {folder}; run: railgen generate")
+    for r in rows:
+        status = "up to date" if r["up_to_date"] else "STALE: " + "; ".join(r["problems"])
+        print(f"{r['model']}: {r['variant']} carbody, level {r['level']} ({r['equations']}), "
+              f"{r['states']} states, {r['gains']} gains -- {status}")
+        print(f"    assumptions: {', '.join(r['assumptions'])}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``railgen`` command."""
     p = argparse.ArgumentParser(prog="railgen", description="Nonlinear rail vehicle lateral dynamics after "
@@ -69,6 +149,21 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--diff", nargs=2, metavar=("L1", "L2"), help="compare two levels term by term")
     e.add_argument("--json", action="store_true", help="machine-readable output")
     e.set_defaults(func=_cmd_equations)
+
+    g = sub.add_parser("generate", help="derive and generate the CasADi models of a vehicle",
+                       description="Assemble the vehicle equations from a description and write CasADi Functions "
+                       "(rhs, z, eqlin, delays) with a manifest to generated/<model>/.")
+    g.add_argument("--vehicle", help="half or full (the built-in SDP40; default: both) or a description TOML file")
+    g.add_argument("--level", help="wheelset equation level (default: the description's, thesis)")
+    g.add_argument("--out", help="output folder (default: the package's generated/)")
+    g.add_argument("--check", action="store_true", help="check that the generated models are up to date "
+                   "(exit 1 and name the stale ones)")
+    g.set_defaults(func=_cmd_generate)
+
+    mo = sub.add_parser("models", help="list the generated models and their assumptions")
+    mo.add_argument("--dir", help="folder of generated models (default: the package's generated/)")
+    mo.add_argument("--json", action="store_true")
+    mo.set_defaults(func=_cmd_models)
 
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)

@@ -1,0 +1,179 @@
+"""Code generation: an assembled vehicle model -> CasADi Functions in generated/<model>/ with a manifest.
+
+Functions (each self-describing: input and output names; the manifest lists the order of states, inputs,
+parameters, gains and geometry columns):
+
+* ``rhs(x, u, p, V, geometry) -> xdot``: the nonlinear first-order right-hand side, x = [q; q_dot],
+  u = [u_1..u_n; u_1_dot..u_n_dot] (the alignment at each axle and its rate), ``geometry`` the wheel/rail table
+  (rows: excursion grid of the manifest; columns r_L, r_R, delta_L, delta_R, phi), read by linear interpolation;
+* its Jacobians in x and u are made from the saved ``rhs`` by CasADi AD when a model is loaded
+  (:meth:`railgen.models.GeneratedModel.rhs_jacobian`), rather than stored (they are large);
+* ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their DESIGN.md names;
+* ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
+* ``delays(p, V) -> tau``: the time each axle runs behind the first.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from railgen.models import derivation_sources_hash, model_key
+
+from .codegen import to_casadi
+from .levels import level as _level
+from .vehicle import GEOMETRY_COLUMNS, VehicleModel
+
+__all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETRY_GRID", "model_key",
+           "FUNCTION_NAMES"]
+
+#: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
+GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
+FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays")
+
+
+def _sx(symbols) -> tuple[ca.SX, dict]:
+    vec = ca.SX.sym("v", len(symbols)) if symbols else ca.SX(0, 1)
+    return vec, {s: vec[k] for k, s in enumerate(symbols)}
+
+
+def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
+    """CasADi Functions of an assembled model (see the module docstring)."""
+    n, m = len(model.coordinates), len(model.track)
+    q, mq = _sx(model.coordinates)
+    qd, mqd = _sx(model.rates)
+    qdd, mqdd = _sx(model.accelerations)
+    u, mu_ = _sx(model.track)
+    ud, mud = _sx(model.track_rates)
+    p, mp = _sx(model.parameters)
+    V = ca.SX.sym("V")
+    geo, mgeo = _sx(model.geometry)
+    mapping = {**mq, **mqd, **mqdd, **mu_, **mud, **mp, **mgeo, model.V: V}
+    cache: dict = {}
+
+    # --- nonlinear residuals -> mass matrix and forces (SX core), then the MX right-hand side ----------------------
+    r = to_casadi(model.residuals, mapping, cache)
+    M_expr = ca.jacobian(r, qdd)
+    f_expr = ca.substitute(r, qdd, ca.DM.zeros(n))
+    core = ca.Function("rhs_core", [q, qd, u, ud, p, V, geo], [M_expr, f_expr],
+                       ["q", "q_dot", "u", "u_dot", "p", "V", "geometry_at_axles"], ["M", "f"])
+    diagonal = M_expr.sparsity().is_diag() if M_expr.nnz() else True
+    grid = list(GEOMETRY_GRID)
+    n_grid = len(grid)
+    table = ca.interpolant("geometry_table", "linear", [grid], 1)
+    xs, vs = ca.MX.sym("dy"), ca.MX.sym("values", n_grid)
+    look = ca.Function("lookup", [xs, vs], [table(xs, vs), ca.jacobian(table(xs, vs), xs)], ["dy", "values"],
+                       ["value", "slope"])
+    X = ca.MX.sym("x", 2 * n)
+    U = ca.MX.sym("u", 2 * m)
+    P = ca.MX.sym("p", len(model.parameters))
+    VV = ca.MX.sym("V")
+    G = ca.MX.sym("geometry", n_grid, len(GEOMETRY_COLUMNS))
+    lateral_index = [model.coordinate_names.index(f"y_w{i}") for i in range(1, m + 1)]
+    geo_vals = []
+    for i in range(m):
+        dy_i = X[lateral_index[i]] - U[i]
+        vals = []
+        for c, col in enumerate(GEOMETRY_COLUMNS):
+            value, slope = look(dy_i, G[:, c])
+            vals.append(value)
+            if col == "phi":
+                phi_slope = slope
+        geo_vals += vals + [phi_slope]
+    Mx, fx = core(X[:n], X[n:], U[:m], U[m:], P, VV, ca.vertcat(*geo_vals))
+    qdd_x = -fx / ca.diag(Mx) if diagonal else -ca.solve(Mx, fx)
+    xdot = ca.vertcat(X[n:], qdd_x)
+    in_names = ["x", "u", "p", "V", "geometry"]
+    funcs = {"rhs": ca.Function("rhs", [X, U, P, VV, G], [xdot], in_names, ["xdot"])}
+
+    # --- nonlinearity inputs ------------------------------------------------------------------------------------
+    zs = to_casadi(list(model.nonlinearity_inputs.values()), mapping, cache)
+    xq = ca.vertcat(q, qd)
+    uu = ca.vertcat(u, ud)
+    funcs["z"] = ca.Function("z", [xq, uu, p], [zs], ["x", "u", "p"], ["z"])
+
+    # --- equivalent linear ------------------------------------------------------------------------------------
+    if model.eqlin_residuals:
+        gains, mg = _sx(model.gains)
+        rl = to_casadi(model.eqlin_residuals, {**mapping, **mg}, cache)
+        mats = [ca.jacobian(rl, qdd), ca.jacobian(rl, qd), ca.jacobian(rl, q), -ca.jacobian(rl, u),
+                -ca.jacobian(rl, ud)]
+        mats = [ca.densify(mx) for mx in mats]
+        funcs["eqlin"] = ca.Function("eqlin", [gains, p, V], mats, ["gains", "p", "V"],
+                                     ["M", "C", "K", "B0", "B1"])
+    tau = to_casadi(list(model.delays), mapping, cache)
+    funcs["delays"] = ca.Function("delays", [p, V], [tau], ["p", "V"], ["tau"])
+    return funcs
+
+
+def _versions() -> dict:
+    import railgen
+    return {"casadi": ca.__version__, "sympy": sp.__version__, "railgen": railgen.__version__}
+
+
+def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = None) -> Path:
+    """Generate and save a model's Functions and manifest to ``out_dir/<model.name>/``; returns that folder."""
+    functions = functions or build_functions(model)
+    folder = Path(out_dir) / model.name
+    folder.mkdir(parents=True, exist_ok=True)
+    files = {}
+    for name, f in functions.items():
+        path = folder / f"{name}.casadi"
+        f.save(str(path))
+        files[name] = {"file": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+                       "inputs": [f.name_in(k) for k in range(f.n_in())],
+                       "outputs": [f.name_out(k) for k in range(f.n_out())]}
+    lv = _level(model.level)
+    manifest = {
+        "model": model.name,
+        "vehicle": model.description.name,
+        "title": model.description.title,
+        "variant": model.variant,
+        "level": model.level,
+        "level_equations": lv.equations,
+        "assumptions": [{"name": a.name, "statement": a.statement, "seed": a.seed} for a in lv.all_assumptions()],
+        "key": model_key(model.description.text_hash, model.variant, model.level),
+        "description_source": model.description.source,
+        "description_hash": model.description.text_hash,
+        "derivation_hash": derivation_sources_hash(),
+        "versions": _versions(),
+        "coordinates": model.coordinate_names,
+        "states": model.coordinate_names + [f"{c}_dot" for c in model.coordinate_names],
+        "inputs": [str(s) for s in model.track] + [str(s) for s in model.track_rates],
+        "parameters": [str(s) for s in model.parameters],
+        "parameter_values": [float(v) for v in model.parameter_values],
+        "gains": [str(s) for s in model.gains],
+        "gain_inputs": model.gain_inputs,
+        "nonlinearity_inputs": list(model.nonlinearity_inputs),
+        "geometry_columns": list(GEOMETRY_COLUMNS),
+        "geometry_grid": {"start": float(GEOMETRY_GRID[0]), "stop": float(GEOMETRY_GRID[-1]),
+                          "n": int(len(GEOMETRY_GRID))},
+        "units": "lb, in, s, rad",
+        "functions": files,
+    }
+    (folder / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return folder
+
+
+def generate(description, variants=("half", "full"), level: str | None = None, out_dir=None) -> list[Path]:
+    """Assemble, generate and save the models of a description; returns the model folders.
+
+    Parameters
+    ----------
+    description : VehicleDescription
+    variants : sequence of {"half", "full"}
+    level : str, optional
+        Wheelset level (default: the description's).
+    out_dir : path, optional
+        Default: the package's generated/ folder.
+    """
+    from railgen.models import generated_dir
+
+    from .vehicle import assemble
+
+    out = Path(out_dir) if out_dir else generated_dir()
+    return [write_model(assemble(description, v, level), out) for v in variants]

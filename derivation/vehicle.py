@@ -1,0 +1,400 @@
+"""Vehicle assembly: from a description to the equations of motion, nonlinear and equivalent-linear.
+
+Frames, then coordinates, then strokes, then forces, then equations:
+
+1. bodies and their degrees of freedom (wheelsets: lateral, yaw; trucks: lateral, yaw, roll; bolsters: yaw;
+   carbody: lateral, roll and, for the full carbody, yaw), each body's longitudinal position;
+2. the stroke of every suspension element: the lateral displacement of a point (x, z) of a body is
+   y + x psi - z phi, angular strokes are differences of angles; a wheelset's roll is its geometric roll phi(dy);
+3. generalised forces by virtual work, Q_q = -F(s, s_dot) ds/dq (potential and Rayleigh functions for the linear
+   elements); a roll element on a wheelset acts on the truck only, its reaction on the wheelset is taken by the rail
+   (A.6.8: M_susp_x does not enter the lateral and yaw equations);
+4. each wheelset's lateral and yaw equations from the chosen level (F_susp_y, M_susp_z the generalised suspension
+   forces), with its excursion dy_i = y_i - u_i and the track input u_i = u_a(t - tau_i) it sees;
+5. the residuals ``inertia - applied = 0``: nonlinear (geometry as per-axle symbols filled from tables, nonlinear
+   elements as written) and equivalent-linear (every nonlinearity a gain times its input, Appendix B.2 form).
+The mass matrix stays separate from the forces; no matrix is inverted symbolically.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import sympy as sp
+
+from railgen.description import VehicleDescription, VehicleVariant
+
+from . import symbols as S
+from .levels import derive, named_definitions
+
+__all__ = ["VehicleModel", "assemble", "GEOMETRY_COLUMNS"]
+
+#: the wheel/rail geometry a nonlinear model reads from a table, per wheelset, as functions of the excursion
+GEOMETRY_COLUMNS = ("r_L", "r_R", "delta_L", "delta_R", "phi")
+_GEOMETRY_FUNCS = {"r_L": S.r_L, "r_R": S.r_R, "delta_L": S.delta_L, "delta_R": S.delta_R, "phi": S.phi}
+#: the five wheel/rail geometry gains of the thesis level (4.42-4.46), per wheelset
+GEOMETRY_GAINS = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
+
+
+@dataclass
+class _Body:
+    name: str
+    kind: str
+    truck: int            # 1-based truck index (0 for the carbody)
+    x: sp.Expr            # longitudinal position of the c.g. from the carbody c.g.
+    dofs: dict            # direction -> coordinate symbol
+    inertia: dict         # direction -> inertia expression
+
+
+@dataclass
+class VehicleModel:
+    """The assembled equations of a vehicle variant at a level.
+
+    Attributes
+    ----------
+    name : str
+        ``<vehicle>_<half|full>_<level>``.
+    coordinates : list of sympy.Symbol
+        Generalised coordinates q (their rates ``rates``, accelerations ``accelerations``).
+    coordinate_names : list of str
+    track, track_rates : list of sympy.Symbol
+        u_i = u_a(t - tau_i) and its rate, one per axle.
+    delays : list of sympy.Expr
+        tau_i, the time axle i runs behind axle 1 (V a symbol).
+    parameters : list of sympy.Symbol
+        The physical parameters (per-axle ones expanded), in vector order.
+    parameter_values : list of float
+    gains : list of sympy.Symbol
+        Equivalent gains of every nonlinearity (wheel/rail geometry per wheelset, then suspension elements).
+    geometry : list of sympy.Symbol
+        Per wheelset: r_L, r_R, delta_L, delta_R, phi and dphi/d(dy) at its excursion (filled by interpolation).
+    residuals : list of sympy.Expr
+        Nonlinear residuals (inertia - applied forces).
+    eqlin_residuals : list of sympy.Expr
+        Equivalent-linear residuals in the gains.
+    nonlinearity_inputs : dict
+        Name (``excursion_i``, ``lateral_stroke_i``, ``yaw_stroke_i``, ``bolster_yaw_rate_t``) -> expression.
+    gain_inputs : dict
+        Gain name -> the name of the nonlinearity input it depends on.
+    """
+
+    name: str
+    description: VehicleDescription
+    variant: str
+    level: str
+    coordinates: list
+    coordinate_names: list
+    rates: list
+    accelerations: list
+    track: list
+    track_rates: list
+    delays: list
+    parameters: list
+    parameter_values: list
+    gains: list
+    geometry: list
+    residuals: list
+    eqlin_residuals: list
+    nonlinearity_inputs: dict
+    gain_inputs: dict
+    V: sp.Symbol = S.V
+    notes: list = field(default_factory=list)
+
+
+def _param(name: str) -> sp.Symbol:
+    return sp.Symbol(name, real=True)
+
+
+def _expr(text: str, scope: dict) -> sp.Expr:
+    return sp.sympify(text, locals=scope)
+
+
+def _point_lateral(body: _Body, x: sp.Expr, z: sp.Expr) -> sp.Expr:
+    d = body.dofs
+    return d.get("lateral", 0) + x * d.get("yaw", 0) - z * d.get("roll", 0)
+
+
+def _element_force(kind: str, s: sp.Expr, sdot: sp.Expr, p: dict) -> sp.Expr:
+    """The nonlinear force laws (2.6)-(2.8) and the linear ones."""
+    if kind == "spring":
+        return p["stiffness"] * s
+    if kind == "damper":
+        return p["damping"] * sdot
+    if kind == "deadband_spring":                                                   # (2.6)
+        k, d = p["stiffness"], p["clearance"]
+        return sp.Piecewise((k * (s - d), s > d), (k * (s + d), s < -d), (0, True))
+    if kind == "hardening_spring":                                                  # (2.7)
+        k1, k2, d = p["stiffness"], p["stiffness_outside"], p["linear_range"]
+        return sp.Piecewise((k1 * d + k2 * (s - d), s > d), (-k1 * d + k2 * (s + d), s < -d), (k1 * s, True))
+    if kind == "coulomb":                                                           # (2.8), (4.56)
+        return p["breakout"] * sp.sign(sdot)
+    raise ValueError(kind)
+
+
+def _input_name(element, body_a: _Body, body_b: _Body, axle: int | None) -> tuple[str, bool]:
+    """DESIGN.md names of the nonlinearity inputs; (name, uses the rate)."""
+    pair = (body_a.kind, body_b.kind)
+    if element.kind == "deadband_spring" and element.direction == "lateral" and pair == ("wheelset", "truck"):
+        return f"lateral_stroke_{axle}", False
+    if element.kind == "hardening_spring" and element.direction == "yaw" and pair == ("wheelset", "truck"):
+        return f"yaw_stroke_{axle}", False
+    if element.kind == "coulomb" and pair == ("bolster", "carbody"):
+        return f"bolster_yaw_rate_{body_a.truck}", True
+    index = axle if axle is not None else body_a.truck
+    return f"{element.name}_{index}", element.kind == "coulomb"
+
+
+@lru_cache(maxsize=None)
+def _level_equations(level: str):
+    eqs = derive(level)
+    defs = named_definitions()
+    return eqs.lateral.subs(defs), eqs.yaw.subs(defs), eqs
+
+
+def assemble(description: VehicleDescription, variant: str, level: str | None = None) -> VehicleModel:
+    """Assemble the equations of motion of a vehicle variant (``half`` or ``full``) at a wheelset level.
+
+    Parameters
+    ----------
+    description : VehicleDescription
+    variant : {"half", "full"}
+    level : str, optional
+        Wheelset equation level (default: the description's).  The equivalent-linear form needs the ``thesis``
+        level (odd geometric functions only, A.8.12); other levels assemble the nonlinear form and leave
+        ``eqlin_residuals`` empty.
+
+    Returns
+    -------
+    VehicleModel
+    """
+    vv: VehicleVariant = description.variant(variant)
+    level = level or description.level
+    d = description
+    n_axles_truck = len(d.truck["axles"])
+    scope = {name: _param(name) for name in d.parameters}
+
+    # --- parameters: scalars, then per-axle lists expanded over the model's axles ----------------------------
+    parameters, values, per_axle = [], [], {}
+    for name, value in d.parameters.items():
+        if isinstance(value, tuple):
+            syms = []
+            for t in range(vv.n_trucks):
+                for j in range(n_axles_truck):
+                    s = _param(f"{name}_{t * n_axles_truck + j + 1}")
+                    parameters.append(s)
+                    values.append(value[j])
+                    syms.append(s)
+            per_axle[name] = syms
+        else:
+            parameters.append(scope[name])
+            values.append(value)
+
+    def axle_param(name: str, i: int) -> sp.Expr:
+        return per_axle[name][i - 1] if name in per_axle else scope[name]
+
+    # --- bodies and coordinates -------------------------------------------------------------------------------
+    bodies: list[_Body] = []
+    wheelsets: list[_Body] = []
+    trucks: list[_Body] = []
+    bolsters: list[_Body] = []
+    factor = sp.Rational(1, 2) if variant == "half" else sp.Integer(1)
+    carbody_dofs = {"lateral": _param("y_c"), "roll": _param("phi_c")}
+    carbody_inertia = {"lateral": factor * scope[d.carbody["mass"]], "roll": factor * scope[d.carbody["roll_inertia"]]}
+    if vv.carbody_yaw:
+        carbody_dofs["yaw"] = _param("psi_c")
+        carbody_inertia["yaw"] = scope[d.carbody["yaw_inertia"]]
+    carbody = _Body("carbody", "carbody", 0, sp.Integer(0), carbody_dofs, carbody_inertia)
+    axle = 0
+    for t in range(1, vv.n_trucks + 1):
+        X = _expr(d.truck["centres"][t - 1], scope)
+        for j, xj in enumerate(d.truck["axles"]):
+            axle += 1
+            ws = _Body(f"wheelset_{axle}", "wheelset", t, X + _expr(xj, scope),
+                       {"lateral": _param(f"y_w{axle}"), "yaw": _param(f"psi_w{axle}")},
+                       {"lateral": scope[d.wheelset["mass"]], "yaw": scope[d.wheelset["yaw_inertia"]]})
+            ws.axle_x = _expr(xj, scope)        # position on its truck
+            ws.index = axle
+            wheelsets.append(ws)
+            bodies.append(ws)
+        tr = _Body(f"truck_{t}", "truck", t, X,
+                   {"lateral": _param(f"y_t{t}"), "yaw": _param(f"psi_t{t}"), "roll": _param(f"phi_t{t}")},
+                   {"lateral": scope[d.truck["mass"]], "yaw": scope[d.truck["yaw_inertia"]],
+                    "roll": scope[d.truck["roll_inertia"]]})
+        trucks.append(tr)
+        bodies.append(tr)
+        if "bolster_yaw_inertia" in d.truck:
+            bo = _Body(f"bolster_{t}", "bolster", t, X, {"yaw": _param(f"psi_b{t}")},
+                       {"yaw": scope[d.truck["bolster_yaw_inertia"]]})
+            bolsters.append(bo)
+            bodies.append(bo)
+    bodies.append(carbody)
+
+    coords, names, inertia = [], [], []
+    for b in bodies:
+        for direction, q in b.dofs.items():
+            coords.append(q)
+            names.append(str(q))
+            inertia.append(b.inertia[direction])
+    rates = [_param(f"{q}_dot") for q in coords]
+    accels = [_param(f"{q}_ddot") for q in coords]
+    rate_of = dict(zip(coords, rates))
+
+    track = [_param(f"u_{i}") for i in range(1, vv.n_axles + 1)]
+    track_rates = [_param(f"u_{i}_dot") for i in range(1, vv.n_axles + 1)]
+    V = S.V
+    delays = [sp.simplify((wheelsets[0].x - ws.x) / V) for ws in wheelsets]
+
+    # --- wheelset geometry: table symbols (nonlinear) and gains (equivalent linear) --------------------------
+    a_ = scope[d.wheelset["half_gauge"]]
+    geometry, gains, gain_inputs = [], [], {}
+    geo_of, gain_of = {}, {}
+    for ws in wheelsets:
+        i = ws.index
+        g = {c: _param(f"{c}_{i}") for c in GEOMETRY_COLUMNS}
+        g["dphi"] = _param(f"dphi_{i}")
+        geo_of[i] = g
+        geometry += [g[c] for c in (*GEOMETRY_COLUMNS, "dphi")]
+        k = {n: _param(f"{n}_{i}") for n in GEOMETRY_GAINS}
+        gain_of[i] = k
+        gains += [k[n] for n in GEOMETRY_GAINS]
+        for n in GEOMETRY_GAINS:
+            gain_inputs[f"{n}_{i}"] = f"excursion_{i}"
+    excursion = {ws.index: ws.dofs["lateral"] - track[ws.index - 1] for ws in wheelsets}
+    excursion_rate = {ws.index: rates[coords.index(ws.dofs["lateral"])] - track_rates[ws.index - 1]
+                      for ws in wheelsets}
+
+    def roll_of(ws: _Body, linear: bool) -> tuple[sp.Expr, sp.Expr]:
+        i = ws.index
+        if linear:
+            k = gain_of[i]["k_phi"] / a_
+            return k * excursion[i], k * excursion_rate[i]
+        return geo_of[i]["phi"], geo_of[i]["dphi"] * excursion_rate[i]
+
+    def rate(expr: sp.Expr) -> sp.Expr:
+        out = sum(sp.diff(expr, q) * rate_of[q] for q in coords if expr.has(q))
+        out += sum(sp.diff(expr, u) * ud for u, ud in zip(track, track_rates) if expr.has(u))
+        return out
+
+    # --- elements: strokes and generalised forces --------------------------------------------------------------
+    Q_nl = {q: sp.Integer(0) for q in coords}
+    Q_lin = {q: sp.Integer(0) for q in coords}
+    inputs: dict[str, sp.Expr] = {f"excursion_{i}": e for i, e in excursion.items()}
+    pairs_of = {"wheelset": lambda t: [w for w in wheelsets if w.truck == t], "truck": lambda t: [trucks[t - 1]],
+                "bolster": lambda t: [bolsters[t - 1]] if bolsters else [], "carbody": lambda t: [carbody]}
+    for el in d.elements:
+        ka, kb = el.between
+        for t in range(1, vv.n_trucks + 1):
+            for A in pairs_of[ka](t):
+                for B in pairs_of[kb](t):
+                    axle_i = A.index if A.kind == "wheelset" else (B.index if B.kind == "wheelset" else None)
+                    p = {role: (axle_param(pn, axle_i) if axle_i else scope[pn]) for role, pn in el.parameters.items()}
+                    for linear in (False, True):
+                        s, sdot, partial_coords = _stroke(el, A, B, scope, roll_of, rate, coords, linear)
+                        if el.nonlinear and linear:
+                            zname, on_rate = _input_name(el, A, B, axle_i)
+                            gname = ("c_" if on_rate else "k_") + zname
+                            gsym = _param(gname)
+                            if gsym not in gains:
+                                gains.append(gsym)
+                                gain_inputs[gname] = zname
+                                inputs[zname] = sdot if on_rate else s
+                            F = gsym * (sdot if on_rate else s)
+                        else:
+                            F = _element_force(el.kind, s, sdot, p)
+                        Q = Q_lin if linear else Q_nl
+                        for q in partial_coords:
+                            Q[q] -= F * sp.diff(s, q)
+
+    # --- equations: wheelsets from the level, the other bodies from Newton ------------------------------------
+    lat_nl, yaw_nl, level_eqs = _level_equations(level)
+    lat_th = yaw_th = None
+    if level == "thesis":
+        lat_th, yaw_th, _ = _level_equations("thesis")
+    wheel_params = {S.M: scope[d.wheelset["mass"]], S.I_wx: scope[d.wheelset["yaw_inertia"]],
+                    S.I_wy: scope[d.wheelset["spin_inertia"]], S.L_A: scope[d.wheelset["axle_load"]], S.a: a_,
+                    S.r0: scope[d.wheelset["rolling_radius"]], S.f11: scope[d.wheelset["f11"]],
+                    S.f12: scope[d.wheelset["f12"]], S.f22: scope[d.wheelset["f22"]],
+                    S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]]}
+    residuals, eqlin = [], []
+    ws_eq = {}
+    for ws in wheelsets:
+        i = ws.index
+        y_, psi_ = ws.dofs["lateral"], ws.dofs["yaw"]
+        base = {S.y: y_, S.ydot: rate_of[y_], S.yddot: accels[coords.index(y_)],
+                S.psi: psi_, S.psidot: rate_of[psi_], S.psiddot: accels[coords.index(psi_)],
+                S.y_r: track[i - 1], S.y_rdot: track_rates[i - 1],
+                S.delta0: axle_param(d.wheelset["nominal_contact_angle"], i), **wheel_params}
+        nl = dict(base)
+        nl.update({_GEOMETRY_FUNCS[c]: geo_of[i][c] for c in GEOMETRY_COLUMNS})
+        nl[S.phidot] = geo_of[i]["dphi"] * excursion_rate[i]
+        nl[S.F_susp_y], nl[S.M_susp_z] = Q_nl[y_], Q_nl[psi_]
+        ws_eq[i] = (lat_nl.xreplace(nl), yaw_nl.xreplace(nl))
+        if lat_th is not None:
+            k = gain_of[i]
+            lin = dict(base)
+            dy_i = excursion[i]
+            r0_ = wheel_params[S.r0]
+            lin.update({S.Delta_L: k["k_g"] / a_ * dy_i, S.Delta_1: k["k_Delta1"] / a_ * dy_i,
+                        S.Delta_2: k["k_Delta2"] / a_ * dy_i,                          # (4.42)-(4.46)
+                        S.r_L: r0_ + k["lambda"] * dy_i, S.r_R: r0_ - k["lambda"] * dy_i,
+                        S.phidot: k["k_phi"] / a_ * excursion_rate[i]})
+            lin[S.F_susp_y], lin[S.M_susp_z] = Q_lin[y_], Q_lin[psi_]
+            eqs = derive("thesis")
+            ws_eq[i] += (eqs.lateral.xreplace(lin), eqs.yaw.xreplace(lin))
+    for b in bodies:
+        for direction, q in b.dofs.items():
+            acc = accels[coords.index(q)]
+            if b.kind == "wheelset":
+                eq = ws_eq[b.index]
+                k = 0 if direction == "lateral" else 1
+                residuals.append(eq[k])
+                if lat_th is not None:
+                    eqlin.append(eq[2 + k])
+            else:
+                residuals.append(b.inertia[direction] * acc - Q_nl[q])
+                if lat_th is not None:
+                    eqlin.append(b.inertia[direction] * acc - Q_lin[q])
+    model_name = f"{d.name}_{variant}_{level}"
+    return VehicleModel(name=model_name, description=d, variant=variant, level=level, coordinates=coords,
+                        coordinate_names=names, rates=rates, accelerations=accels, track=track,
+                        track_rates=track_rates, delays=delays, parameters=parameters, parameter_values=values,
+                        gains=gains, geometry=geometry, residuals=residuals, eqlin_residuals=eqlin,
+                        nonlinearity_inputs=inputs, gain_inputs=gain_inputs)
+
+
+def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):
+    """Stroke s, its rate, and the coordinates the element's force acts on (virtual work)."""
+    if el.direction == "lateral":
+        zA, zB = (_expr(h, scope) for h in el.heights)
+        xA, xB = _relative_x(A, B)
+        s = _point_lateral(A, xA, zA) - _point_lateral(B, xB, zB)
+        return s, rate(s), [q for q in coords if s.has(q)]
+    if el.direction == "yaw":
+        s = A.dofs.get("yaw", 0) - B.dofs.get("yaw", 0)
+        return s, rate(s), [q for q in coords if sp.sympify(s).has(q)]
+    # roll: a wheelset's roll is its geometric roll; its reaction goes to the rail (A.6.8)
+    parts, rates_, acting = [], [], []
+    for body, sign in ((A, 1), (B, -1)):
+        if body.kind == "wheelset":
+            phi_w, phidot_w = roll_of(body, linear)
+            parts.append(sign * phi_w)
+            rates_.append(sign * phidot_w)
+        else:
+            q = body.dofs["roll"]
+            parts.append(sign * q)
+            rates_.append(sign * rate(q))
+            acting.append(q)
+    return sp.Add(*parts), sp.Add(*rates_), acting
+
+
+def _relative_x(A: _Body, B: _Body) -> tuple[sp.Expr, sp.Expr]:
+    """x of the attachment on each body, from its c.g.: the axle on its truck, the truck centre on the carbody."""
+    if A.kind == "wheelset":
+        return sp.Integer(0), A.axle_x
+    if B.kind == "wheelset":
+        return B.axle_x, sp.Integer(0)
+    if B.kind == "carbody":
+        return sp.Integer(0), A.x
+    if A.kind == "carbody":
+        return B.x, sp.Integer(0)
+    return sp.Integer(0), sp.Integer(0)

@@ -1,0 +1,371 @@
+"""Vehicle descriptions: a TOML file validated into typed objects.
+
+One description holds a locomotive (or any carbody on trucks): its parameters with units, the carbody, one truck
+design repeated at each truck centre, the wheelsets on each truck's axles, and the suspension elements between
+bodies.  The half carbody and the full carbody come from the same description (:meth:`VehicleDescription.variant`):
+the full carbody has all trucks, their bolsters and the carbody yaw; the half carbody has the first truck, half the
+carbody mass and roll inertia, and no carbody yaw (DESIGN.md, point 1).
+
+Every error names the file, the entry and what is expected (:class:`DescriptionError`).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+__all__ = ["DescriptionError", "Element", "VehicleDescription", "load_description", "default_description",
+           "ELEMENT_KINDS", "BODY_KINDS", "VARIANTS", "parse_quantity"]
+
+VARIANTS = ("half", "full")
+BODY_KINDS = ("wheelset", "truck", "bolster", "carbody")
+DIRECTIONS = ("lateral", "yaw", "roll")
+
+# dimensions as exponents of (force, length, time); angles are dimensionless (rad)
+_FORCE, _LENGTH, _TIME = "force", "length", "time"
+DIMENSIONS = {
+    "length": (0, 1, 0), "angle": (0, 0, 0), "dimensionless": (0, 0, 0), "force": (1, 0, 0),
+    "mass": (1, -1, 2), "inertia": (1, 1, 2), "moment": (1, 1, 0),
+    "lateral_stiffness": (1, -1, 0), "angular_stiffness": (1, 1, 0),
+    "lateral_damping": (1, -1, 1), "angular_damping": (1, 1, 1),
+    "force_length": (1, 1, 0), "force_length2": (1, 2, 0),
+}
+
+#: element kinds: their parameters and each parameter's dimension for a lateral (angular) element
+ELEMENT_KINDS = {
+    "spring": {"stiffness": ("lateral_stiffness", "angular_stiffness")},
+    "damper": {"damping": ("lateral_damping", "angular_damping")},
+    "deadband_spring": {"stiffness": ("lateral_stiffness", "angular_stiffness"), "clearance": ("length", "angle")},
+    "hardening_spring": {"stiffness": ("lateral_stiffness", "angular_stiffness"),
+                         "stiffness_outside": ("lateral_stiffness", "angular_stiffness"),
+                         "linear_range": ("length", "angle")},
+    "coulomb": {"breakout": ("force", "moment")},
+}
+
+
+class DescriptionError(ValueError):
+    """A vehicle description that cannot be used; the message names the file, the entry and what is expected."""
+
+    def __init__(self, source: str, entry: str, message: str):
+        super().__init__(f"{source}: [{entry}] {message}")
+        self.source, self.entry = source, entry
+
+
+_ureg = None
+
+
+def _units():
+    global _ureg
+    if _ureg is None:
+        import pint
+        _ureg = pint.UnitRegistry()
+    return _ureg
+
+
+def parse_quantity(value, dimension: str, source: str, entry: str) -> float:
+    """Convert ``value`` (a number in internal units, or a string with a unit) to the internal lb-in-s-rad system.
+
+    Raises
+    ------
+    DescriptionError
+        When the string does not parse or its unit does not have the expected ``dimension``.
+    """
+    if isinstance(value, bool):
+        raise DescriptionError(source, entry, f"expected a number or a quantity string, got {value!r}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    if not isinstance(value, str):
+        raise DescriptionError(source, entry, f"expected a number or a quantity string, got {value!r}")
+    ureg = _units()
+    try:
+        q = ureg.Quantity(value)
+    except Exception as exc:  # pint raises several types
+        raise DescriptionError(source, entry, f"cannot read the quantity {value!r} ({exc})") from None
+    f, length, t = DIMENSIONS[dimension]
+    target = ureg.lbf**f * ureg.inch**length * ureg.second**t
+    try:
+        return float(q.to(target).magnitude)
+    except Exception:
+        raise DescriptionError(source, entry, f"{value!r} does not convert to {dimension} "
+                               f"(internal unit {target.units:~})") from None
+
+
+@dataclass(frozen=True)
+class Element:
+    """One suspension element.
+
+    Attributes
+    ----------
+    name : str
+    kind : str
+        One of :data:`ELEMENT_KINDS`.
+    between : tuple of str
+        The two body kinds; the stroke is the first's motion minus the second's.
+    direction : str
+        ``lateral``, ``yaw`` or ``roll``.
+    heights : tuple of str
+        Heights of the two attachment points above each body's c.g. (lateral elements), as parameter expressions.
+    parameters : dict
+        Role (e.g. ``stiffness``) -> parameter name.
+    """
+
+    name: str
+    kind: str
+    between: tuple
+    direction: str
+    heights: tuple
+    parameters: dict
+
+    @property
+    def nonlinear(self) -> bool:
+        """True for the elements statistical linearization replaces by a gain."""
+        return self.kind in ("deadband_spring", "hardening_spring", "coulomb")
+
+
+@dataclass(frozen=True)
+class VehicleDescription:
+    """A validated vehicle description (see the module docstring).
+
+    Attributes
+    ----------
+    name, title, level : str
+    parameters : dict
+        Name -> float or tuple of floats (per axle), internal units.
+    carbody, truck, wheelset : dict
+        Role -> parameter name (``truck`` also has ``centres`` and ``axles``: lists of position expressions).
+    elements : tuple of Element
+    source : str
+        Where it was read from (for messages).
+    text_hash : str
+        SHA-256 of the canonical JSON of the description (for the generated models' manifest).
+    """
+
+    name: str
+    title: str
+    level: str
+    parameters: dict
+    carbody: dict
+    truck: dict
+    wheelset: dict
+    elements: tuple
+    source: str = "<description>"
+    raw: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def text_hash(self) -> str:
+        blob = json.dumps(self.raw, sort_keys=True, separators=(",", ":")).encode()
+        return hashlib.sha256(blob).hexdigest()
+
+    def variant(self, carbody: str) -> "VehicleVariant":
+        """The half- or full-carbody model of this vehicle."""
+        if carbody not in VARIANTS:
+            raise ValueError(f"unknown carbody variant {carbody!r}; use one of: {', '.join(VARIANTS)}")
+        return VehicleVariant(self, carbody)
+
+
+@dataclass(frozen=True)
+class VehicleVariant:
+    """A description with the half/full switch applied: which trucks, and the carbody's inertia factors."""
+
+    description: VehicleDescription
+    carbody_variant: str
+
+    @property
+    def n_trucks(self) -> int:
+        return 1 if self.carbody_variant == "half" else len(self.description.truck["centres"])
+
+    @property
+    def carbody_yaw(self) -> bool:
+        return self.carbody_variant == "full"
+
+    @property
+    def carbody_factor(self) -> float:
+        """Share of the carbody mass and roll inertia the model carries (1/2 for the half carbody)."""
+        return 0.5 if self.carbody_variant == "half" else 1.0
+
+    @property
+    def n_axles(self) -> int:
+        return self.n_trucks * len(self.description.truck["axles"])
+
+
+# --- loading and validation ----------------------------------------------------------------------------------------
+_CARBODY_ROLES = {"mass": "mass", "roll_inertia": "inertia", "yaw_inertia": "inertia"}
+_TRUCK_ROLES = {"mass": "mass", "roll_inertia": "inertia", "yaw_inertia": "inertia", "bolster_yaw_inertia": "inertia"}
+_WHEELSET_ROLES = {"mass": "mass", "yaw_inertia": "inertia", "spin_inertia": "inertia", "axle_load": "force",
+                   "half_gauge": "length", "rolling_radius": "length", "nominal_contact_angle": "angle",
+                   "f11": "force", "f12": "force_length", "f22": "force_length2", "f33": "force",
+                   "friction": "dimensionless"}
+
+
+def _table(raw: dict, key: str, source: str) -> dict:
+    value = raw.get(key)
+    if not isinstance(value, dict):
+        raise DescriptionError(source, key, f"missing table [{key}]")
+    return value
+
+
+def _parameter_refs(expr: str) -> list[str]:
+    import re
+    return re.findall(r"[A-Za-z_][A-Za-z_0-9]*", expr)
+
+
+def _check_roles(table: dict, roles: dict, params_raw: dict, dims: dict, source: str, entry: str,
+                 optional: tuple = ()) -> dict:
+    out = {}
+    for role, dim in roles.items():
+        if role not in table:
+            if role in optional:
+                continue
+            raise DescriptionError(source, entry, f"missing '{role}' (the name of a parameter, {dim})")
+        name = table[role]
+        if not isinstance(name, str) or name not in params_raw:
+            raise DescriptionError(source, f"{entry}.{role}", f"parameter {name!r} is not defined in [parameters]")
+        dims.setdefault(name, set()).add(dim)
+        out[role] = name
+    unknown = set(table) - set(roles) - {"centres", "axles"}
+    if unknown:
+        raise DescriptionError(source, entry, f"unknown entries {sorted(unknown)}; expected {sorted(roles)}")
+    return out
+
+
+def _check_positions(values, params_raw: dict, source: str, entry: str) -> tuple:
+    if not isinstance(values, list) or not values:
+        raise DescriptionError(source, entry, "expected a non-empty list of positions (parameter expressions)")
+    for v in values:
+        if not isinstance(v, str):
+            raise DescriptionError(source, entry, f"position {v!r}: expected a parameter expression string")
+        for ref in _parameter_refs(v):
+            if ref not in params_raw:
+                raise DescriptionError(source, entry, f"position {v!r} uses {ref!r}, not defined in [parameters]")
+    return tuple(values)
+
+
+def parse_description(raw: dict, source: str = "<description>") -> VehicleDescription:
+    """Validate a description already read from TOML (see :func:`load_description`)."""
+    vehicle = _table(raw, "vehicle", source)
+    for key in ("name",):
+        if not isinstance(vehicle.get(key), str):
+            raise DescriptionError(source, f"vehicle.{key}", "missing (a string)")
+    params_raw = _table(raw, "parameters", source)
+    dims: dict[str, set] = {}
+    carbody = _check_roles(_table(raw, "carbody", source), _CARBODY_ROLES, params_raw, dims, source, "carbody")
+    truck_raw = _table(raw, "truck", source)
+    truck = _check_roles(truck_raw, _TRUCK_ROLES, params_raw, dims, source, "truck",
+                         optional=("bolster_yaw_inertia",))
+    truck["centres"] = _check_positions(truck_raw.get("centres"), params_raw, source, "truck.centres")
+    truck["axles"] = _check_positions(truck_raw.get("axles"), params_raw, source, "truck.axles")
+    wheelset = _check_roles(_table(raw, "wheelset", source), _WHEELSET_ROLES, params_raw, dims, source, "wheelset")
+
+    elements = []
+    names = set()
+    for k, e in enumerate(raw.get("elements", [])):
+        entry = f"elements[{k}]" + (f" '{e.get('name')}'" if isinstance(e, dict) and e.get("name") else "")
+        if not isinstance(e, dict):
+            raise DescriptionError(source, entry, "expected a table")
+        name = e.get("name")
+        if not isinstance(name, str) or name in names:
+            raise DescriptionError(source, entry, "needs a unique 'name'")
+        names.add(name)
+        kind = e.get("kind")
+        if kind not in ELEMENT_KINDS:
+            raise DescriptionError(source, f"{entry}.kind", f"unknown kind {kind!r}; known: {', '.join(ELEMENT_KINDS)}")
+        between = e.get("between")
+        if (not isinstance(between, list) or len(between) != 2
+                or any(b not in BODY_KINDS for b in between) or between[0] == between[1]):
+            raise DescriptionError(source, f"{entry}.between", f"expected two different bodies of "
+                                   f"{', '.join(BODY_KINDS)}; got {between!r}")
+        if "bolster" in between and "bolster_yaw_inertia" not in truck:
+            raise DescriptionError(source, f"{entry}.between", "connects to the bolster, but [truck] has no "
+                                   "bolster_yaw_inertia (no bolster body)")
+        pair = set(between)
+        if pair not in ({"wheelset", "truck"}, {"truck", "carbody"}, {"truck", "bolster"}, {"bolster", "carbody"}):
+            raise DescriptionError(source, f"{entry}.between", f"{between!r}: elements connect a wheelset to its "
+                                   "truck, a truck to its bolster or carbody, or a bolster to the carbody")
+        direction = e.get("direction")
+        if direction not in DIRECTIONS:
+            raise DescriptionError(source, f"{entry}.direction", f"expected one of {', '.join(DIRECTIONS)}")
+        if direction == "roll" and "bolster" in between:
+            raise DescriptionError(source, f"{entry}.direction", "the bolster has only a yaw degree of freedom")
+        if direction != "yaw" and kind == "coulomb":
+            raise DescriptionError(source, f"{entry}.kind", "coulomb elements act in yaw (the centreplate, 2.8)")
+        heights = e.get("heights", ["0", "0"])
+        if direction == "lateral":
+            heights = _check_positions(heights, params_raw, source, f"{entry}.heights")
+            if len(heights) != 2:
+                raise DescriptionError(source, f"{entry}.heights", "expected two heights, one per body")
+        params = {}
+        for role, (dim_lat, dim_ang) in ELEMENT_KINDS[kind].items():
+            pname = e.get(role)
+            if not isinstance(pname, str):
+                raise DescriptionError(source, entry, f"missing '{role}' (a parameter name)")
+            if pname not in params_raw:
+                raise DescriptionError(source, f"{entry}.{role}", f"parameter {pname!r} is not defined in "
+                                       "[parameters]")
+            dims.setdefault(pname, set()).add(dim_lat if direction == "lateral" else dim_ang)
+            params[role] = pname
+        extra = set(e) - set(ELEMENT_KINDS[kind]) - {"name", "kind", "between", "direction", "heights"}
+        if extra:
+            raise DescriptionError(source, entry, f"unknown entries {sorted(extra)} for a {kind}")
+        elements.append(Element(name, kind, tuple(between), direction, tuple(heights), params))
+
+    n_axles = len(truck["axles"])
+    parameters = {}
+    for pname, value in params_raw.items():
+        dim = dims.get(pname, {"length"})   # positions and heights are lengths
+        if len(dim) > 1:
+            raise DescriptionError(source, f"parameters.{pname}", f"used as {sorted(dim)}: one parameter, one "
+                                   "dimension")
+        (d,) = dim
+        if isinstance(value, list):
+            if len(value) != n_axles:
+                raise DescriptionError(source, f"parameters.{pname}", f"a per-axle list needs {n_axles} values "
+                                       f"(one per axle of the truck), got {len(value)}")
+            parameters[pname] = tuple(parse_quantity(v, d, source, f"parameters.{pname}[{i}]")
+                                      for i, v in enumerate(value))
+        else:
+            parameters[pname] = parse_quantity(value, d, source, f"parameters.{pname}")
+        vals = parameters[pname] if isinstance(parameters[pname], tuple) else (parameters[pname],)
+        if d in ("mass", "inertia") and any(v <= 0 for v in vals):
+            raise DescriptionError(source, f"parameters.{pname}", f"a {d} must be positive, got {value!r}")
+        if d in ("lateral_stiffness", "angular_stiffness", "lateral_damping", "angular_damping", "force_length2") \
+                and any(v < 0 for v in vals):
+            raise DescriptionError(source, f"parameters.{pname}", f"a {d.replace('_', ' ')} cannot be negative")
+    level = vehicle.get("level", "thesis")
+    return VehicleDescription(name=vehicle["name"], title=vehicle.get("title", vehicle["name"]), level=level,
+                              parameters=parameters, carbody=carbody, truck=truck, wheelset=wheelset,
+                              elements=tuple(elements), source=source, raw=raw)
+
+
+def load_description(path) -> VehicleDescription:
+    """Read and validate a vehicle description TOML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+
+    Returns
+    -------
+    VehicleDescription
+
+    Raises
+    ------
+    DescriptionError
+        With the file, the entry and what is expected.
+    """
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise DescriptionError(str(path), "file", "not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise DescriptionError(str(path), "file", f"not valid TOML: {exc}") from None
+    return parse_description(raw, str(path))
+
+
+def default_description() -> VehicleDescription:
+    """The built-in EMD SDP40 locomotive (the Appendix C deck of the seed)."""
+    text = resources.files("railgen").joinpath("data/sdp40.toml").read_text()
+    return parse_description(tomllib.loads(text), "railgen/data/sdp40.toml")
