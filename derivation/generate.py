@@ -88,7 +88,8 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     qdd_x = -fx / ca.diag(Mx) if diagonal else -ca.solve(Mx, fx)
     xdot = ca.vertcat(X[n:], qdd_x)
     in_names = ["x", "u", "p", "V", "geometry"]
-    funcs = {"rhs": ca.Function("rhs", [X, U, P, VV, G], [xdot], in_names, ["xdot"])}
+    rhs = ca.Function("rhs", [X, U, P, VV, G], [xdot], in_names, ["xdot"])
+    funcs = {"rhs": rhs.expand()}      # one SX graph: the table lookups become SX instructions (fast, batchable)
 
     # --- nonlinearity inputs ------------------------------------------------------------------------------------
     zs = to_casadi(list(model.nonlinearity_inputs.values()), mapping, cache)

@@ -65,7 +65,17 @@ def _units():
     return _ureg
 
 
-def parse_quantity(value, dimension: str, source: str, entry: str) -> float:
+def _generic(q, source: str, entry: str) -> float:
+    """Any quantity to the internal lb-in-s system by its own dimensions: M^a L^b T^c = F^a L^(b-a) T^(c+2a)."""
+    ureg = _units()
+    dim = q.dimensionality
+    a, b, c = dim.get("[mass]", 0), dim.get("[length]", 0), dim.get("[time]", 0)
+    if set(dim) - {"[mass]", "[length]", "[time]"}:
+        raise DescriptionError(source, entry, f"{q} has units outside force, length, time and angle")
+    return float(q.to(ureg.lbf**a * ureg.inch**(b - a) * ureg.second**(c + 2 * a)).magnitude)
+
+
+def parse_quantity(value, dimension: str | None, source: str, entry: str) -> float:
     """Convert ``value`` (a number in internal units, or a string with a unit) to the internal lb-in-s-rad system.
 
     Raises
@@ -84,13 +94,15 @@ def parse_quantity(value, dimension: str, source: str, entry: str) -> float:
         q = ureg.Quantity(value)
     except Exception as exc:  # pint raises several types
         raise DescriptionError(source, entry, f"cannot read the quantity {value!r} ({exc})") from None
+    if dimension is None:
+        return _generic(q, source, entry)
     f, length, t = DIMENSIONS[dimension]
     target = ureg.lbf**f * ureg.inch**length * ureg.second**t
     try:
         return float(q.to(target).magnitude)
     except Exception:
         raise DescriptionError(source, entry, f"{value!r} does not convert to {dimension} "
-                               f"(internal unit {target.units:~})") from None
+                               f"(internal unit {target:~})") from None
 
 
 @dataclass(frozen=True)
@@ -231,7 +243,7 @@ def _check_roles(table: dict, roles: dict, params_raw: dict, dims: dict, source:
     return out
 
 
-def _check_positions(values, params_raw: dict, source: str, entry: str) -> tuple:
+def _check_positions(values, params_raw: dict, source: str, entry: str, dims: dict | None = None) -> tuple:
     if not isinstance(values, list) or not values:
         raise DescriptionError(source, entry, "expected a non-empty list of positions (parameter expressions)")
     for v in values:
@@ -240,6 +252,8 @@ def _check_positions(values, params_raw: dict, source: str, entry: str) -> tuple
         for ref in _parameter_refs(v):
             if ref not in params_raw:
                 raise DescriptionError(source, entry, f"position {v!r} uses {ref!r}, not defined in [parameters]")
+            if dims is not None:
+                dims.setdefault(ref, set()).add("length")
     return tuple(values)
 
 
@@ -255,8 +269,8 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
     truck_raw = _table(raw, "truck", source)
     truck = _check_roles(truck_raw, _TRUCK_ROLES, params_raw, dims, source, "truck",
                          optional=("bolster_yaw_inertia",))
-    truck["centres"] = _check_positions(truck_raw.get("centres"), params_raw, source, "truck.centres")
-    truck["axles"] = _check_positions(truck_raw.get("axles"), params_raw, source, "truck.axles")
+    truck["centres"] = _check_positions(truck_raw.get("centres"), params_raw, source, "truck.centres", dims)
+    truck["axles"] = _check_positions(truck_raw.get("axles"), params_raw, source, "truck.axles", dims)
     wheelset = _check_roles(_table(raw, "wheelset", source), _WHEELSET_ROLES, params_raw, dims, source, "wheelset")
 
     elements = []
@@ -293,7 +307,7 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
             raise DescriptionError(source, f"{entry}.kind", "coulomb elements act in yaw (the centreplate, 2.8)")
         heights = e.get("heights", ["0", "0"])
         if direction == "lateral":
-            heights = _check_positions(heights, params_raw, source, f"{entry}.heights")
+            heights = _check_positions(heights, params_raw, source, f"{entry}.heights", dims)
             if len(heights) != 2:
                 raise DescriptionError(source, f"{entry}.heights", "expected two heights, one per body")
         params = {}
@@ -314,7 +328,7 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
     n_axles = len(truck["axles"])
     parameters = {}
     for pname, value in params_raw.items():
-        dim = dims.get(pname, {"length"})   # positions and heights are lengths
+        dim = dims.get(pname, {None})       # an unreferenced parameter keeps its own dimensions
         if len(dim) > 1:
             raise DescriptionError(source, f"parameters.{pname}", f"used as {sorted(dim)}: one parameter, one "
                                    "dimension")
