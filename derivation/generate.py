@@ -136,6 +136,7 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "variant": model.variant,
         "level": model.level,
         "level_equations": lv.equations,
+        "creep_law": model.creep_law,
         "assumptions": [{"name": a.name, "statement": a.statement, "seed": a.seed} for a in lv.all_assumptions()],
         "key": model_key(model.description.text_hash, model.variant, model.level),
         "description_source": model.description.source,
@@ -160,7 +161,8 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
     return folder
 
 
-def generate(description, variants=("half", "full"), level: str | None = None, out_dir=None) -> list[Path]:
+def generate(description, variants=("half", "full"), level: str | None = None, out_dir=None,
+             creep_law: str = "linear_kalker") -> list[Path]:
     """Assemble, generate and save the models of a description; returns the model folders.
 
     Parameters
@@ -171,10 +173,12 @@ def generate(description, variants=("half", "full"), level: str | None = None, o
         Wheelset level (default: the description's).
     out_dir : path, optional
         Default: the package's generated/ folder.
+    creep_law : str
+        ``linear_kalker`` or ``heuristic_saturation`` (level ``general`` only).
     """
     from railgen.models import generated_dir
 
     from .vehicle import assemble
 
     out = Path(out_dir) if out_dir else generated_dir()
-    return [write_model(assemble(description, v, level), out) for v in variants]
+    return [write_model(assemble(description, v, level, creep_law), out) for v in variants]

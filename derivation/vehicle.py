@@ -17,7 +17,7 @@ The mass matrix stays separate from the forces; no matrix is inverted symbolical
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import sympy as sp
@@ -98,7 +98,7 @@ class VehicleModel:
     nonlinearity_inputs: dict
     gain_inputs: dict
     V: sp.Symbol = S.V
-    notes: list = field(default_factory=list)
+    creep_law: str = "linear_kalker"
 
 
 def _param(name: str) -> sp.Symbol:
@@ -144,14 +144,25 @@ def _input_name(element, body_a: _Body, body_b: _Body, axle: int | None) -> tupl
     return f"{element.name}_{index}", element.kind == "coulomb"
 
 
+#: constants of the linear-profile levels (A.8.17, A.8.20), read from the description's parameters by these names
+PROFILE_CONSTANTS = {S.lam: "lambda", S.Delta: "Delta", S.a1: "a1"}
+
+
 @lru_cache(maxsize=None)
-def _level_equations(level: str):
-    eqs = derive(level)
+def _level_equations(level: str, creep_law: str = "linear_kalker"):
+    """A level's lateral and yaw residuals in the rail geometry's primitives (named functions expanded)."""
+    eqs = derive(level, creep_law if level == "general" else None)
     defs = named_definitions()
-    return eqs.lateral.subs(defs), eqs.yaw.subs(defs), eqs
+    lat, yaw_ = eqs.lateral, eqs.yaw
+    if eqs.creep_forces:
+        lat, yaw_ = lat.subs(eqs.creep_forces), yaw_.subs(eqs.creep_forces)
+    # the even means of a linear profile at their nominal values (they multiply odd terms only at these levels)
+    means = {S.r_m: S.r0, S.delta_m: S.delta0}
+    return lat.subs(defs).xreplace(means), yaw_.subs(defs).xreplace(means), eqs
 
 
-def assemble(description: VehicleDescription, variant: str, level: str | None = None) -> VehicleModel:
+def assemble(description: VehicleDescription, variant: str, level: str | None = None,
+             creep_law: str = "linear_kalker") -> VehicleModel:
     """Assemble the equations of motion of a vehicle variant (``half`` or ``full``) at a wheelset level.
 
     Parameters
@@ -161,7 +172,10 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     level : str, optional
         Wheelset equation level (default: the description's).  The equivalent-linear form needs the ``thesis``
         level (odd geometric functions only, A.8.12); other levels assemble the nonlinear form and leave
-        ``eqlin_residuals`` empty.
+        ``eqlin_residuals`` empty.  The linear-profile levels read their constants from parameters named
+        ``lambda``, ``Delta`` and ``a1``.
+    creep_law : {"linear_kalker", "heuristic_saturation"}
+        Creep law of the ``general`` level (A.8.1-A.8.3 or A.9); the other levels have linear creep built in.
 
     Returns
     -------
@@ -306,7 +320,15 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                             Q[q] -= F * sp.diff(s, q)
 
     # --- equations: wheelsets from the level, the other bodies from Newton ------------------------------------
-    lat_nl, yaw_nl, level_eqs = _level_equations(level)
+    if level != "general" and creep_law != "linear_kalker":
+        raise ValueError(f"level {level!r} has linear creep built in (A.8); the creep law {creep_law!r} needs "
+                         f"level 'general'")
+    lat_nl, yaw_nl, level_eqs = _level_equations(level, creep_law)
+    needed = [c for c in PROFILE_CONSTANTS if lat_nl.has(c) or yaw_nl.has(c)]
+    missing = [PROFILE_CONSTANTS[c] for c in needed if PROFILE_CONSTANTS[c] not in scope]
+    if missing:
+        raise ValueError(f"level {level!r} uses the profile constants {', '.join(PROFILE_CONSTANTS[c] for c in needed)} "
+                         f"(A.8.17); add {', '.join(missing)} to [parameters] of {d.source}")
     lat_th = yaw_th = None
     if level == "thesis":
         lat_th, yaw_th, _ = _level_equations("thesis")
@@ -314,7 +336,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     S.I_wy: scope[d.wheelset["spin_inertia"]], S.L_A: scope[d.wheelset["axle_load"]], S.a: a_,
                     S.r0: scope[d.wheelset["rolling_radius"]], S.f11: scope[d.wheelset["f11"]],
                     S.f12: scope[d.wheelset["f12"]], S.f22: scope[d.wheelset["f22"]],
-                    S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]]}
+                    S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]],
+                    **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
     residuals, eqlin = [], []
     ws_eq = {}
     for ws in wheelsets:
@@ -354,12 +377,12 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                 residuals.append(b.inertia[direction] * acc - Q_nl[q])
                 if lat_th is not None:
                     eqlin.append(b.inertia[direction] * acc - Q_lin[q])
-    model_name = f"{d.name}_{variant}_{level}"
+    model_name = f"{d.name}_{variant}_{level}" + ("_saturated" if creep_law == "heuristic_saturation" else "")
     return VehicleModel(name=model_name, description=d, variant=variant, level=level, coordinates=coords,
                         coordinate_names=names, rates=rates, accelerations=accels, track=track,
                         track_rates=track_rates, delays=delays, parameters=parameters, parameter_values=values,
                         gains=gains, geometry=geometry, residuals=residuals, eqlin_residuals=eqlin,
-                        nonlinearity_inputs=inputs, gain_inputs=gain_inputs)
+                        nonlinearity_inputs=inputs, gain_inputs=gain_inputs, creep_law=creep_law)
 
 
 def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):

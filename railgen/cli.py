@@ -102,7 +102,12 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     else:
         description, variants = _vehicle_choice(args.vehicle)
     t0 = time.perf_counter()
-    folders = generate(description, variants, args.level, out)
+    if args.creep_law not in ("linear_kalker", "heuristic_saturation"):
+        raise CLIError(f"unknown creep law {args.creep_law!r}; known creep laws: linear_kalker, heuristic_saturation")
+    try:
+        folders = generate(description, variants, args.level, out, creep_law=args.creep_law)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     for f in folders:
         print(f"wrote {f}")
     print(f"generated {len(folders)} model(s) in {time.perf_counter() - t0:.1f} s")
@@ -156,6 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--vehicle", help="half or full (the built-in SDP40; default: both) or a description TOML file")
     g.add_argument("--level", help="wheelset equation level (default: the description's, thesis)")
     g.add_argument("--out", help="output folder (default: the package's generated/)")
+    g.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default) or heuristic_saturation "
+                   "(A.9; level general only)")
     g.add_argument("--check", action="store_true", help="check that the generated models are up to date "
                    "(exit 1 and name the stale ones)")
     g.set_defaults(func=_cmd_generate)

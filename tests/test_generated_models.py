@@ -185,3 +185,52 @@ def test_models_command_lists_assumptions(capsys):
     assert {"sdp40_half_thesis", "sdp40_full_thesis"} <= names
     assert all(r["up_to_date"] for r in rows)
     assert "even_functions_nominal" in rows[0]["assumptions"]
+
+
+def _rhs_at_excursion(model, h, table):
+    x = np.zeros(len(model.states))
+    x[0] = h                                               # excursion h of the leading wheelset, all else at rest
+    return np.array(model.rhs(x, np.zeros(2 * len(model.manifest["inputs"]) // 2), model.parameters(), 1000.0,
+                              table)).ravel()
+
+
+def test_other_levels_and_creep_laws_regenerate(tmp_path):
+    """Regenerating after changing an assumption works from the CLI.  The saturated creep law equals the linear one
+    when the adhesion limit is out of reach (mu = 1e6; the A.9 factor is 1 - F'/3 + ..., F' -> 0) and not at
+    mu = 0.2 (the nominal spin creepage alone loads each wheel with f12 sin(delta0)/r0 ~ 0.15 mu N).  At a small
+    excursion the general level with linear creep agrees with linear_creep to 1e-3 (they differ in r_L phidot vs
+    r0 phidot, zero at rest, and through the common normal-load factor: the spin creep forces f12 sin(delta)/r0,
+    finite at rest, times (r_L - r_R) Delta_psi / a give a first-order term ~2.5e-4 of the gravitational
+    stiffness); small_angle differs from thesis by the normal-load factor
+    1/(1 - r0 tan(delta0)/a) ~ 1.03 of the gravitational and spin terms (first order in delta0), so by a few %."""
+    for level, law in (("general", "heuristic_saturation"), ("general", "linear_kalker"),
+                       ("linear_creep", "linear_kalker"), ("small_angle", "linear_kalker")):
+        assert main(["generate", "--vehicle", "half", "--level", level, "--creep-law", law,
+                     "--out", str(tmp_path)]) == 0
+    load = lambda n: load_model(n, folder=tmp_path)   # noqa: E731
+    saturated, general, linear_creep = load("sdp40_half_general_saturated"), load("sdp40_half_general"), \
+        load("sdp40_half_linear_creep")
+    assert saturated.manifest["creep_law"] == "heuristic_saturation"
+    thesis = load_model("sdp40_half_thesis")
+    table, _ = _linear_geometry(thesis)
+    x = np.zeros(24)
+    x[[0, 1, 12, 13]] = (0.05, 0.002, 1.0, 0.05)          # a moving, yawed leading wheelset
+    unlimited = saturated.parameters(mu=1e6)
+    lin = np.array(general.rhs(x, np.zeros(6), unlimited, 1000.0, table)).ravel()
+    sat = np.array(saturated.rhs(x, np.zeros(6), unlimited, 1000.0, table)).ravel()
+    assert np.allclose(sat, lin, rtol=1e-5, atol=1e-12)
+    sat02 = np.array(saturated.rhs(x, np.zeros(6), saturated.parameters(), 1000.0, table)).ravel()
+    assert not np.allclose(sat02, lin, rtol=1e-2)
+    for h in (1e-3, 1e-5):
+        g = _rhs_at_excursion(general, h, table)
+        assert np.allclose(_rhs_at_excursion(linear_creep, h, table), g, rtol=1e-3, atol=1e-12)
+    sa = _rhs_at_excursion(load("sdp40_half_small_angle"), 1e-5, table)
+    th = _rhs_at_excursion(thesis, 1e-5, table)
+    assert np.allclose(sa, th, rtol=0.06, atol=1e-12) and not np.allclose(sa, th, rtol=1e-3, atol=1e-12)
+
+
+def test_unknown_creep_law_and_level_in_generate(capsys):
+    assert main(["generate", "--vehicle", "half", "--level", "thesis", "--creep-law", "heuristic_saturation"]) == 2
+    assert "needs level 'general'" in capsys.readouterr().err
+    assert main(["generate", "--level", "quartic"]) == 2
+    assert "known levels" in capsys.readouterr().err
