@@ -55,6 +55,13 @@ def to_casadi(exprs, mapping: dict, cache: dict | None = None):
     return walk(sp.sympify(exprs))
 
 
+def _fold(f, args):
+    out = args[0]
+    for a in args[1:]:
+        out = f(out, a)
+    return out
+
+
 def _node(e, walk, mapping):
     if e.is_Symbol:
         try:
@@ -70,17 +77,9 @@ def _node(e, walk, mapping):
     if e is sp.false or e is sp.S.false:
         return 0.0
     if e.is_Add:
-        args = [walk(a) for a in e.args]
-        out = args[0]
-        for a in args[1:]:
-            out = out + a
-        return out
+        return _fold(lambda x, y: x + y, [walk(a) for a in e.args])
     if e.is_Mul:
-        args = [walk(a) for a in e.args]
-        out = args[0]
-        for a in args[1:]:
-            out = out * a
-        return out
+        return _fold(lambda x, y: x * y, [walk(a) for a in e.args])
     if e.is_Pow:
         base, ex = e.args
         b = walk(base)
@@ -106,12 +105,7 @@ def _node(e, walk, mapping):
                 out = ca.if_else(walk(cond), v, out)
         return out
     if isinstance(e, (sp.Max, sp.Min)):
-        f = ca.fmax if isinstance(e, sp.Max) else ca.fmin
-        args = [walk(a) for a in e.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f(out, a)
-        return out
+        return _fold(ca.fmax if isinstance(e, sp.Max) else ca.fmin, [walk(a) for a in e.args])
     if isinstance(e, sp.StrictGreaterThan):
         return walk(e.lhs) > walk(e.rhs)
     if isinstance(e, sp.GreaterThan):
@@ -120,18 +114,8 @@ def _node(e, walk, mapping):
         return walk(e.lhs) < walk(e.rhs)
     if isinstance(e, sp.LessThan):
         return walk(e.lhs) <= walk(e.rhs)
-    if isinstance(e, sp.And):
-        args = [walk(a) for a in e.args]
-        out = args[0]
-        for a in args[1:]:
-            out = ca.logic_and(out, a)
-        return out
-    if isinstance(e, sp.Or):
-        args = [walk(a) for a in e.args]
-        out = args[0]
-        for a in args[1:]:
-            out = ca.logic_or(out, a)
-        return out
+    if isinstance(e, (sp.And, sp.Or)):
+        return _fold(ca.logic_and if isinstance(e, sp.And) else ca.logic_or, [walk(a) for a in e.args])
     if isinstance(e, sp.Not):
         return ca.logic_not(walk(e.args[0]))
     f = _FUNCS.get(e.func)

@@ -4,6 +4,13 @@ The printed equations are transcribed independently in ``tests/seed_vehicle_equa
 the print errors corrected, each correction argued there in CORRECTIONS).  The generated ``eqlin`` must equal the
 corrected transcription at random parameter and gain values to 1e-12, and differ from the printed one exactly in the
 entries the corrections name.
+
+Which source is followed where the scan disagrees with itself: the equations of B.2/B.3 over the Appendix C listing
+where the listing has C(7,9) = +HTS*CSY, C(1,9) and C(5,9) = +HTP*CPY and B2(2,2) with the lambda sign of B.3.20:
+each of those would make the (symmetric, Rayleigh-function) suspension damping matrix unsymmetric, while the
+corresponding equations (B.2.13 and C(9,7); B.2.1, B.2.9; B.2.4) keep it symmetric and agree with the virtual-work
+assembly.  Where the equations disagree with each other (a lost dot on a damper rate, a duplicated line) the
+transcription's CORRECTIONS follow the equation that keeps the element's force law (a damper acts on rates).
 """
 import runpy
 from pathlib import Path
