@@ -151,6 +151,7 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "gains": [str(s) for s in model.gains],
         "gain_inputs": model.gain_inputs,
         "nonlinearity_inputs": list(model.nonlinearity_inputs),
+        "nonlinear_elements": model.nonlinear_elements,
         "geometry_columns": list(GEOMETRY_COLUMNS),
         "geometry_grid": {"start": float(GEOMETRY_GRID[0]), "stop": float(GEOMETRY_GRID[-1]),
                           "n": int(len(GEOMETRY_GRID))},

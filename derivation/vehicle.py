@@ -76,6 +76,8 @@ class VehicleModel:
         Name (``excursion_i``, ``lateral_stroke_i``, ``yaw_stroke_i``, ``bolster_yaw_rate_t``) -> expression.
     gain_inputs : dict
         Gain name -> the name of the nonlinearity input it depends on.
+    nonlinear_elements : dict
+        Nonlinearity input name -> {kind, element, gain(s), parameters (role -> parameter name)}.
     """
 
     name: str
@@ -99,6 +101,7 @@ class VehicleModel:
     gain_inputs: dict
     V: sp.Symbol = S.V
     creep_law: str = "linear_kalker"
+    nonlinear_elements: dict = None
 
 
 def _param(name: str) -> sp.Symbol:
@@ -293,6 +296,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     Q_nl = {q: sp.Integer(0) for q in coords}
     Q_lin = {q: sp.Integer(0) for q in coords}
     inputs: dict[str, sp.Expr] = {f"excursion_{i}": e for i, e in excursion.items()}
+    nonlinear = {f"excursion_{i}": {"kind": "wheel_rail_geometry", "element": f"wheelset_{i}",
+                                    "gains": [f"{n}_{i}" for n in GEOMETRY_GAINS]} for i in excursion}
     pairs_of = {"wheelset": lambda t: [w for w in wheelsets if w.truck == t], "truck": lambda t: [trucks[t - 1]],
                 "bolster": lambda t: [bolsters[t - 1]] if bolsters else [], "carbody": lambda t: [carbody]}
     for el in d.elements:
@@ -312,6 +317,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                                 gains.append(gsym)
                                 gain_inputs[gname] = zname
                                 inputs[zname] = sdot if on_rate else s
+                                nonlinear[zname] = {"kind": el.kind, "element": el.name, "gain": gname,
+                                                    "parameters": {r: str(v) for r, v in p.items()}}
                             F = gsym * (sdot if on_rate else s)
                         else:
                             F = _element_force(el.kind, s, sdot, p)
@@ -382,7 +389,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         coordinate_names=names, rates=rates, accelerations=accels, track=track,
                         track_rates=track_rates, delays=delays, parameters=parameters, parameter_values=values,
                         gains=gains, geometry=geometry, residuals=residuals, eqlin_residuals=eqlin,
-                        nonlinearity_inputs=inputs, gain_inputs=gain_inputs, creep_law=creep_law)
+                        nonlinearity_inputs=inputs, gain_inputs=gain_inputs, creep_law=creep_law,
+                        nonlinear_elements=nonlinear)
 
 
 def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):

@@ -139,6 +139,105 @@ def _cmd_models(args: argparse.Namespace) -> int:
     return 0
 
 
+def _json_safe(obj):
+    """Replace non-finite floats by None so that --json never prints NaN."""
+    import math
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    return obj
+
+
+def _model_for(vehicle: str):
+    from .models import ModelError, default_model_name, load_model
+
+    if vehicle not in ("half", "full"):
+        raise CLIError(f"--vehicle {vehicle!r}: use half or full (the generated SDP40 models)")
+    try:
+        return load_model(default_model_name(vehicle))
+    except ModelError as exc:
+        raise CLIError(str(exc)) from None
+
+
+def _sl_options(args) -> dict:
+    return {"profile": args.profile, "pdf": args.pdf, "track_class": args.track_class,
+            "grid": "thesis" if args.thesis_grid else "dense", "scheme": args.scheme}
+
+
+def _cmd_statlin(args: argparse.Namespace) -> int:
+    from .solvers.statlin import statlin
+
+    model = _model_for(args.vehicle)
+    try:
+        res = statlin(model, speed_mph=args.speed_mph, **_sl_options(args))
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    out = res.to_dict()
+    out["inputs"]["vehicle"] = args.vehicle
+    if args.json:
+        print(json.dumps(_json_safe(out), indent=2))
+    else:
+        print(f"{model.name}: {args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
+              f"{res.message} after {res.iterations} iterations")
+        for k, v in res.rms.items():
+            print(f"  rms {k:22s} {v:.5g}")
+        for k, v in res.acceleration_rms_g.items():
+            print(f"  lateral acceleration rms {k:10s} {v:.4g} g")
+        if res.least_damped:
+            ld = res.least_damped
+            print(f"  least damped mode: {ld['frequency_hz']:.3f} Hz, damping ratio {ld['damping_ratio']:.4f}")
+    return 0 if res.converged else 1
+
+
+def _speed_range(text: str) -> list:
+    try:
+        lo, hi, step = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise CLIError(f"--speeds-mph {text!r}: expected START:STOP:STEP, e.g. 30:130:5") from None
+    if step <= 0 or hi < lo or lo <= 0:
+        raise CLIError(f"--speeds-mph {text!r}: an empty or invalid speed range (START > 0, STOP >= START, "
+                       "STEP > 0)")
+    import numpy as np
+    return list(np.round(np.arange(lo, hi + step / 2, step), 10))
+
+
+def _cmd_stability(args: argparse.Namespace) -> int:
+    from .solvers.sweep import stability_sweep
+
+    model = _model_for(args.vehicle)
+    speeds = _speed_range(args.speeds_mph)
+    try:
+        sw = stability_sweep(model, speeds, **_sl_options(args))
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    out = sw.to_dict()
+    out["inputs"]["vehicle"] = args.vehicle
+    if args.json:
+        print(json.dumps(_json_safe(out), indent=2))
+    else:
+        for v, r in zip(sw.speeds_mph, sw.least_damped):
+            flag = " (another mode is now the least damped)" if r["mode_change"] else ""
+            print(f"  {v:6.1f} mph: {r['frequency_hz']:.3f} Hz, damping ratio {r['damping_ratio']:+.4f}{flag}")
+        crit = sw.critical_speed_mph
+        print(f"critical speed: {crit:.2f} mph" if crit is not None else "no critical speed in the range")
+    return 0
+
+
+def _add_case_options(p, speed: bool):
+    p.add_argument("--vehicle", default="half", help="half (default) or full")
+    p.add_argument("--profile", default="heumann", help="heumann (default) or new_aar")
+    p.add_argument("--pdf", default="gaussian", help="density of the inputs to the nonlinearities (gaussian)")
+    p.add_argument("--track-class", type=int, default=6, help="FRA class 1-6 (default 6)")
+    p.add_argument("--thesis-grid", action="store_true", help="0.4-10 Hz, 50 log points, trapezoidal (Chapter 5)")
+    p.add_argument("--scheme", default="anderson", help="anderson (default) or thesis ((4.26)-(4.27))")
+    p.add_argument("--json", action="store_true")
+    if speed:
+        p.add_argument("--speed-mph", type=float, required=True)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``railgen`` command."""
     p = argparse.ArgumentParser(prog="railgen", description="Nonlinear rail vehicle lateral dynamics after "
@@ -171,6 +270,17 @@ def build_parser() -> argparse.ArgumentParser:
     mo.add_argument("--dir", help="folder of generated models (default: the package's generated/)")
     mo.add_argument("--json", action="store_true")
     mo.set_defaults(func=_cmd_models)
+
+    st = sub.add_parser("statlin", help="statistical linearization of a generated model on random track",
+                        description="Gaussian statistical linearization (Chapter 4): rms of every nonlinearity "
+                        "input, accelerations, least damped mode.  Exit 1 when there is no stationary solution.")
+    _add_case_options(st, speed=True)
+    st.set_defaults(func=_cmd_statlin)
+
+    sb = sub.add_parser("stability", help="least damped mode against speed and the critical speed")
+    _add_case_options(sb, speed=False)
+    sb.add_argument("--speeds-mph", default="30:130:5", help="START:STOP:STEP (default 30:130:5)")
+    sb.set_defaults(func=_cmd_stability)
 
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)

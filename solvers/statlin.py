@@ -1,0 +1,375 @@
+"""Statistical linearization (Chapter 4): the self-consistent equivalent-linear response to random alignment.
+
+Every nonlinearity is replaced by a gain that depends on the rms of its input (4.17); the equivalent-linear model
+``eqlin(gains, p, V)`` gives the transfer functions
+H(jw) = [K - w^2 M + jw C]^-1 [B0 + jw B1] e^{-jw tau}  (4.22), (4.63), with the exact axle delays,
+the variances of the inputs z follow by integrating |H_z|^2 S_u over frequency (4.23)-(4.25), and the gains are
+re-evaluated until the rms values agree (4.26)-(4.27).  All frequencies of an iteration are solved at once (stacked
+complex solves).  A converged result whose equivalent system is unstable is reported as hunting, without numbers.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .describing import coulomb_gain, deadband_gain, hardening_gain
+from .stability import modes, least_damped_mode
+from .track import MPH, alignment_psd, alignment_variance, track_class
+from .wheel_rail_gains import GAIN_COLUMNS, geometry_gains
+
+__all__ = ["StatlinResult", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G"]
+
+G = 386.4                     # in/s^2
+_GEOMETRY_ORDER = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
+_TABLE_INDEX = {g: GAIN_COLUMNS.index(c) for g, c in zip(_GEOMETRY_ORDER, ("lambda", "k_phi", "k_g", "k_delta1",
+                                                                            "k_delta2"))}
+
+
+def thesis_grid() -> tuple[np.ndarray, str]:
+    """Chapter 5's grid: 0.4-10 Hz, 50 points equally spaced in log10, trapezoidal rule."""
+    return np.logspace(np.log10(0.4), np.log10(10.0), 50), "thesis"
+
+
+def default_grid() -> tuple[np.ndarray, str]:
+    """A dense log grid 0.05-40 Hz (800 points); the error of the quadrature is estimated against every other point."""
+    return np.logspace(np.log10(0.05), np.log10(40.0), 801), "dense"
+
+
+@dataclass(frozen=True)
+class StatlinResult:
+    """The converged statistical linearization (or why there is none).
+
+    Attributes
+    ----------
+    inputs : dict
+        The case (model, profile, pdf, speed, track class, grid, scheme).
+    converged : bool
+    stable : bool
+        Whether the equivalent-linear system at the final gains is asymptotically stable.
+    iterations : int
+    message : str
+    rms : dict
+        rms of every nonlinearity input (DESIGN.md names) [in, rad, rad/s]; empty when not converged.
+    rms_states : dict
+        rms of every coordinate and rate.
+    acceleration_rms_g : dict
+        Lateral acceleration rms of trucks and carbody, in g.
+    gains : dict
+        The equivalent gains at convergence.
+    least_damped : dict
+        {real, imag, damping_ratio, frequency_hz, mode_shape}.
+    residual_history : list of float
+        max_i |sigma_c,i - sigma_i| / sigma_i per iteration.
+    quadrature_error : float
+        Estimated relative error of the variances from the frequency grid (0 for the thesis grid, not estimated).
+    input_variance_outside_band : float
+        Share of the alignment variance outside the frequency band.
+    frequencies_hz : numpy.ndarray
+    psd : dict
+        One-sided PSD per Hz of every nonlinearity input at convergence.
+    """
+
+    inputs: dict
+    converged: bool
+    stable: bool
+    iterations: int
+    message: str
+    rms: dict = field(default_factory=dict)
+    rms_states: dict = field(default_factory=dict)
+    acceleration_rms_g: dict = field(default_factory=dict)
+    gains: dict = field(default_factory=dict)
+    least_damped: dict = field(default_factory=dict)
+    residual_history: list = field(default_factory=list)
+    quadrature_error: float = 0.0
+    input_variance_outside_band: float = 0.0
+    frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    psd: dict = field(default_factory=dict, repr=False)
+    matrices: dict = field(default_factory=dict, repr=False)
+
+    def to_dict(self, spectra: bool = False) -> dict:
+        """JSON-ready dict (DESIGN.md fields); ``spectra`` adds frequencies and PSDs."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("frequencies_hz", "psd", "matrices")}
+        if spectra:
+            d["frequencies_hz"] = self.frequencies_hz.tolist()
+            d["psd"] = {k: np.asarray(v).tolist() for k, v in self.psd.items()}
+        return d
+
+
+class StatisticalLinearization:
+    """Statistical linearization of a generated model for one case.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+        A model with ``eqlin`` (the thesis level).
+    profile : {"heumann", "new_aar"}
+        Wheel profile of the Appendix D gains (all wheelsets).
+    pdf : str
+        Density of the inputs to the nonlinearities (``gaussian``).
+    speed_mph : float
+    track_class : int
+        FRA class 1-6.
+    grid : {"thesis", "dense"}
+    scheme : {"anderson", "thesis"}
+        Anderson acceleration of the fixed point in log sigma (default, robust), or the thesis's first-order
+        gradient scheme (4.26)-(4.27) with its bounds [0.1, 1] on the step factor.
+    sigma_low : float
+        Bolster yaw-rate rms below which the Coulomb gain is held (lock-up, Section 4.4) [rad/s].
+    parameters : dict, optional
+        Overrides of the model's parameters by name.
+    """
+
+    def __init__(self, model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis",
+                 scheme="anderson", sigma_low=1e-3, parameters=None, tol=1e-4, max_iterations=60):
+        if "eqlin" not in model.manifest["functions"]:
+            raise ValueError(f"model {model.name} has no equivalent-linear form (level {model.manifest['level']}); "
+                             "statistical linearization needs the thesis level")
+        if not np.isfinite(speed_mph) or speed_mph <= 0:
+            raise ValueError(f"--speed-mph must be a positive speed, got {speed_mph}")
+        if pdf != "gaussian":
+            raise ValueError(f"unknown density {pdf!r} for the suspension gains; known densities: gaussian")
+        if scheme not in ("thesis", "anderson"):
+            raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: thesis, anderson")
+        self.model, self.profile, self.pdf = model, profile, pdf
+        self.table = geometry_gains(profile, pdf)
+        self.track = track_class if hasattr(track_class, "A_a") else globals()["track_class"](track_class)
+        self.speed_mph, self.V = float(speed_mph), float(speed_mph) * MPH
+        self.scheme, self.sigma_low, self.tol, self.max_iterations = scheme, sigma_low, tol, max_iterations
+        self.f_hz, self.grid = {"thesis": thesis_grid, "dense": default_grid}[grid]() if isinstance(grid, str) \
+            else (np.asarray(grid, float), "custom")
+        self.p = model.parameters(**(parameters or {}))
+        self._pmap = dict(zip(model.parameter_names, self.p))
+        self.z_names = model.nonlinearity_inputs
+        self.n = len(model.coordinates)
+        self.m = len(model.manifest["inputs"]) // 2
+        self.tau = np.array(model.delays(self.p, self.V)).ravel()
+        self.omega = 2 * np.pi * self.f_hz
+        self.S = alignment_psd(self.omega, self.V, self.track)                        # per rad/s
+        jac = _z_jacobians(model, self.p)
+        self.Zx, self.Zu = jac
+        self._gain_plan = self._plan()
+
+    # --- gains ------------------------------------------------------------------------------------------------
+    def _plan(self):
+        """Index arrays that turn the rms vector into the gain vector in one vectorised pass."""
+        elements = self.model.manifest["nonlinear_elements"]
+        gi = {g: k for k, g in enumerate(self.model.gain_names)}
+        P = self._pmap
+        plan = {"geo_z": [], "geo_gain": [], "dead": [], "hard": [], "coul": []}
+        for iz, zname in enumerate(self.z_names):
+            info = elements[zname]
+            kind, pr = info["kind"], info.get("parameters", {})
+            if kind == "wheel_rail_geometry":
+                plan["geo_z"].append(iz)
+                plan["geo_gain"].append([gi[g] for g in info["gains"]])
+            elif kind == "deadband_spring":
+                plan["dead"].append((iz, gi[info["gain"]], P[pr["stiffness"]], P[pr["clearance"]]))
+            elif kind == "hardening_spring":
+                plan["hard"].append((iz, gi[info["gain"]], P[pr["stiffness"]], P[pr["stiffness_outside"]],
+                                     P[pr["linear_range"]]))
+            elif kind == "coulomb":
+                plan["coul"].append((iz, gi[info["gain"]], P[pr["breakout"]]))
+            else:
+                raise ValueError(f"no describing function for a {kind} element ({info.get('element')})")
+        order = [_TABLE_INDEX[g.rsplit("_", 1)[0]] for g in elements[self.z_names[plan["geo_z"][0]]]["gains"]] \
+            if plan["geo_z"] else []
+        plan["geo_cols"] = order
+        for key in ("dead", "hard", "coul"):
+            plan[key] = np.array(plan[key], dtype=float).reshape(len(plan[key]), -1)
+        return plan
+
+    def gains(self, sigma: np.ndarray) -> np.ndarray:
+        """The gain vector at rms values ``sigma`` of the nonlinearity inputs (model order)."""
+        sigma = np.asarray(sigma, dtype=float)
+        g = np.zeros(len(self.model.gain_names))
+        pl = self._gain_plan
+        if pl["geo_z"]:
+            table = self.table(sigma[pl["geo_z"]])                      # (n_wheelsets, 5), errors outside
+            g[np.array(pl["geo_gain"])] = table[:, pl["geo_cols"]]
+        d, h, c = pl["dead"], pl["hard"], pl["coul"]
+        if len(d):
+            g[d[:, 1].astype(int)] = deadband_gain(d[:, 2], d[:, 3], sigma[d[:, 0].astype(int)])
+        if len(h):
+            g[h[:, 1].astype(int)] = hardening_gain(h[:, 2], h[:, 3], h[:, 4], sigma[h[:, 0].astype(int)])
+        if len(c):
+            g[c[:, 1].astype(int)] = coulomb_gain(c[:, 2], sigma[c[:, 0].astype(int)], self.sigma_low)
+        return g
+
+    # --- response -----------------------------------------------------------------------------------------------
+    def matrices(self, gains):
+        return [np.array(m_) for m_ in self.model.eqlin(gains, self.p, self.V)]
+
+    def response(self, gains):
+        """Transfer functions of the states and of z at every grid frequency (one stacked solve)."""
+        M, C, K, B0, B1 = self.matrices(gains)
+        w = self.omega[:, None, None]
+        A = K[None] - w**2 * M[None] + 1j * w * C[None]
+        e = np.exp(-1j * self.omega[:, None] * self.tau[None, :])                       # (nw, m)
+        rhs = np.einsum("ij,wj->wi", B0, e) + 1j * self.omega[:, None] * np.einsum("ij,wj->wi", B1, e)
+        Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
+        n, m = self.n, self.m
+        jw = 1j * self.omega[:, None]
+        Hz = (Y @ self.Zx[:, :n].T + (jw * Y) @ self.Zx[:, n:].T + e @ self.Zu[:, :m].T
+              + (jw * e) @ self.Zu[:, m:].T)
+        return Y, Hz, (M, C, K, B0, B1)
+
+    def _integrate(self, H2):
+        """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
+        y = H2 * self.S[:, None]
+        return np.trapezoid(y, self.omega, axis=0)
+
+    def sigma_of(self, gains):
+        _, Hz, _ = self.response(gains)
+        return np.sqrt(self._integrate(np.abs(Hz) ** 2))
+
+    # --- iteration ----------------------------------------------------------------------------------------------
+    def initial_sigma(self) -> np.ndarray:
+        """A starting point from the elements' own scales: 0.1 in of excursion, the dead band's clearance, half the
+        hardening spring's linear range, ten times the Coulomb lock-up rate."""
+        s0 = np.empty(len(self.z_names))
+        elements = self.model.manifest["nonlinear_elements"]
+        for k, name in enumerate(self.z_names):
+            info = elements[name]
+            pr, P = info.get("parameters", {}), self._pmap
+            s0[k] = {"wheel_rail_geometry": lambda: 0.1,
+                     "deadband_spring": lambda: P[pr["clearance"]],
+                     "hardening_spring": lambda: 0.5 * P[pr["linear_range"]],
+                     "coulomb": lambda: 10.0 * self.sigma_low}[info["kind"]]()
+        return s0
+
+    def solve(self, sigma0=None) -> StatlinResult:
+        """Iterate to the self-consistent rms values; see :class:`StatlinResult`."""
+        sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
+        history, message = [], ""
+        prev_s = prev_c = None
+        anderson_x, anderson_f = [], []
+        converged = False
+        it = 0
+        for it in range(1, self.max_iterations + 1):
+            try:
+                computed = self.sigma_of(self.gains(sigma))
+            except ValueError as exc:
+                message = f"no stationary solution: {exc}"
+                break
+            if not np.all(np.isfinite(computed)):
+                message = "no stationary solution: the variance integral is not finite"
+                break
+            res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
+            history.append(float(res))
+            if res < self.tol:
+                sigma = computed
+                converged = True
+                break
+            if self.scheme == "thesis":
+                eps = np.ones_like(sigma)
+                if prev_s is not None:
+                    ds = sigma - prev_s
+                    ok = np.abs(ds) > 1e-14 * np.abs(sigma)
+                    deriv = np.where(ok, (computed - prev_c) / np.where(ok, ds, 1.0), 0.0)
+                    with np.errstate(divide="ignore"):
+                        eps = np.where(ok, 1.0 / (1.0 - deriv), 1.0)
+                    eps = np.clip(np.where(np.isfinite(eps), eps, 1.0), 0.1, 1.0)          # bounds of (4.27)
+                diff = computed - sigma
+                diff = np.clip(diff, -sigma, sigma)                                       # the listing's step bound
+                prev_s, prev_c = sigma, computed
+                sigma = sigma + eps * diff                                                # (4.26)
+            else:
+                sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
+        else:
+            message = f"did not converge in {self.max_iterations} iterations (residual {history[-1]:.3g})"
+        return self._result(sigma, converged, it, history, message)
+
+    @staticmethod
+    def _anderson_step(sigma, computed, xs, fs, history, memory=5, beta=0.5):
+        """Anderson acceleration (type II, mixing beta) of x -> log sigma_c(exp x), restarted when it stalls."""
+        x, f = np.log(sigma), np.log(computed) - np.log(sigma)
+        if len(history) > 1 and history[-1] > 2.0 * min(history[:-1]):
+            xs.clear()
+            fs.clear()
+        xs.append(x)
+        fs.append(f)
+        del xs[:-memory], fs[:-memory]
+        if len(fs) > 1:
+            dF = np.diff(np.array(fs), axis=0).T
+            dX = np.diff(np.array(xs), axis=0).T
+            gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
+            x_new = x + beta * f - (dX + beta * dF) @ gamma
+        else:
+            x_new = x + beta * f
+        return np.exp(x + np.clip(x_new - x, -0.7, 0.7))
+
+    def _result(self, sigma, converged, iterations, history, message) -> StatlinResult:
+        self._last_sigma = sigma
+        inputs = {"model": self.model.name, "profile": self.profile, "pdf": self.pdf, "speed_mph": self.speed_mph,
+                  "track_class": self.track.number, "grid": self.grid, "scheme": self.scheme,
+                  "sigma_low": self.sigma_low}
+        try:
+            gains = self.gains(sigma)
+        except ValueError as exc:
+            return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
+        Y, Hz, mats = self.response(gains)
+        M, C, K = mats[:3]
+        mds = modes(M, C, K, self.model.coordinates)
+        ld = least_damped_mode(mds)
+        stable = bool(np.max(mds["eigenvalues"].real) < 0)
+        if converged and not stable:
+            converged = False
+            message = ("no stationary solution: the equivalent linear system is unstable at the converged gains "
+                       f"(hunting; least damped mode {ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g})")
+        if not converged:
+            return StatlinResult(inputs, False, stable, iterations, message or "not converged", least_damped=ld,
+                                 residual_history=history)
+        names = self.model.coordinates
+        w = self.omega[:, None]
+        var_q = self._integrate(np.abs(Y) ** 2)
+        var_v = self._integrate(np.abs(w * Y) ** 2)
+        var_a = self._integrate(np.abs(w**2 * Y) ** 2)
+        rms_states = {nm: float(np.sqrt(v)) for nm, v in zip(names, var_q)}
+        rms_states.update({f"{nm}_dot": float(np.sqrt(v)) for nm, v in zip(names, var_v)})
+        acc = {}
+        for k, nm in enumerate(names):
+            if nm.startswith("y_t") or nm == "y_c":
+                label = f"truck_{nm[3:]}" if nm.startswith("y_t") else "carbody"
+                acc[label] = float(np.sqrt(var_a[k]) / G)
+        var_z = self._integrate(np.abs(Hz) ** 2)
+        err = 0.0
+        if self.grid == "dense":
+            coarse = np.trapezoid((np.abs(Hz) ** 2 * self.S[:, None])[::2], self.omega[::2], axis=0)
+            err = float(np.max(np.abs(coarse - var_z) / np.maximum(var_z, 1e-300)) / 3.0)
+        total = alignment_variance(1e-9, 1e9, self.V, self.track)
+        band = alignment_variance(self.omega[0], self.omega[-1], self.V, self.track)
+        psd = {nm: 2 * np.pi * np.abs(Hz[:, k]) ** 2 * self.S for k, nm in enumerate(self.z_names)}
+        return StatlinResult(
+            inputs=inputs, converged=True, stable=stable, iterations=iterations, message="converged",
+            rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
+            acceleration_rms_g=acc, gains=dict(zip(self.model.gain_names, map(float, gains))), least_damped=ld,
+            residual_history=history, quadrature_error=err, input_variance_outside_band=float(1 - band / total),
+            frequencies_hz=self.f_hz, psd=psd, matrices={"M": M, "C": C, "K": K})
+
+
+def _z_jacobians(model, p):
+    import casadi as ca
+    f = model.z
+    x, u = ca.MX.sym("x", f.size1_in(0)), ca.MX.sym("u", f.size1_in(1))
+    z = f(x, u, p)
+    J = ca.Function("zj", [x, u], [ca.jacobian(z, x), ca.jacobian(z, u)])
+    Jx, Ju = J(np.zeros(f.size1_in(0)), np.zeros(f.size1_in(1)))
+    return np.array(Jx), np.array(Ju)
+
+
+def statlin(model, **options) -> StatlinResult:
+    """Statistical linearization of a generated model for one case (see :class:`StatisticalLinearization`).
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    **options
+        ``profile``, ``pdf``, ``speed_mph``, ``track_class``, ``grid``, ``scheme``, ``sigma_low``,
+        ``parameters``, ``tol``, ``max_iterations``.
+
+    Returns
+    -------
+    StatlinResult
+    """
+    return StatisticalLinearization(model, **options).solve()

@@ -1,0 +1,111 @@
+"""Stability against speed: the least damped mode of the equivalent-linear system and the critical speed.
+
+At each speed the gains are either the SL-converged ones (nonlinear analysis) or fixed (a purely linear analysis).
+The least damped mode is followed from speed to speed by its mode shape (modal assurance criterion), so a change of
+the mode that is least damped is reported, not hidden.  The critical speed is found by bracketing the sign change of
+the mode's real part on the sweep and refining it with Brent's method, not read off the grid.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .stability import least_damped_mode, modes
+from .statlin import StatisticalLinearization
+
+__all__ = ["StabilitySweep", "stability_sweep", "mac"]
+
+
+def mac(a, b) -> float:
+    """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) of two complex mode shapes."""
+    return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
+
+
+@dataclass(frozen=True)
+class StabilitySweep:
+    """Least damped mode against speed.
+
+    Attributes
+    ----------
+    inputs : dict
+    speeds_mph : list of float
+    least_damped : list of dict
+        Per speed: {real, imag, damping_ratio, frequency_hz, converged, mode_change}.
+    critical_speed_mph : float or None
+        Where the least damped mode's real part crosses zero (None when it does not in the range).
+    mode_changes : list of float
+        Speeds at which a different mode became the least damped one.
+    """
+
+    inputs: dict
+    speeds_mph: list
+    least_damped: list
+    critical_speed_mph: float | None
+    mode_changes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _analyse(model, speed, gains_mode, options, fixed_gains):
+    sl = StatisticalLinearization(model, speed_mph=speed, **options)
+    if gains_mode == "fixed":
+        gains, converged, msg = fixed_gains, True, "fixed gains"
+    else:
+        res = sl.solve()
+        converged = res.converged
+        msg = res.message
+        try:
+            gains = np.array([res.gains[g] for g in model.gain_names]) if res.gains else sl.gains(sl._last_sigma)
+        except (AttributeError, ValueError):
+            return None, False, msg
+    M, C, K = sl.matrices(gains)[:3]
+    return modes(M, C, K, model.coordinates), converged, msg
+
+
+def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **options) -> StabilitySweep:
+    """Least damped mode and critical speed over a speed range.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    speeds_mph : sequence of float
+        Increasing speeds; at least two.
+    gains : {"statlin", "fixed"}
+        SL-converged gains at each speed, or ``fixed_gains`` (a linear analysis).
+    **options
+        Passed to :class:`railgen.solvers.statlin.StatisticalLinearization` (profile, pdf, track_class, grid, ...).
+
+    Returns
+    -------
+    StabilitySweep
+    """
+    speeds = [float(v) for v in speeds_mph]
+    if len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
+        raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds_mph}")
+    if gains == "fixed" and fixed_gains is None:
+        raise ValueError("a fixed-gain sweep needs fixed_gains")
+    rows, shapes, changes = [], [], []
+    prev_shape = None
+    for v in speeds:
+        m, converged, msg = _analyse(model, v, gains, options, fixed_gains)
+        ld = least_damped_mode(m)
+        shape = np.array([complex(d["magnitude"] * np.exp(1j * np.radians(d["phase_deg"])))
+                          for d in ld["mode_shape"].values()])
+        change = prev_shape is not None and mac(prev_shape, shape) < 0.5
+        if change:
+            changes.append(v)
+        prev_shape = shape
+        rows.append({k: ld[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} |
+                    {"converged": bool(converged), "mode_change": bool(change), "message": msg})
+    crit = None
+    reals = [r["real"] for r in rows]
+    for k in range(len(speeds) - 1):
+        if reals[k] < 0 <= reals[k + 1]:
+            f = lambda v: least_damped_mode(_analyse(model, v, gains, options, fixed_gains)[0])["real"]  # noqa
+            crit = float(brentq(f, speeds[k], speeds[k + 1], xtol=1e-3))
+            break
+    inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
+    return StabilitySweep(inputs, speeds, rows, crit, changes)

@@ -1,0 +1,78 @@
+"""Wheel/rail geometry gains from the Appendix D tables: lambda, k_phi, k_g, k_Delta1, k_Delta2 against sigma.
+
+The tables (``railgen/data/appendix_d_gain_tables.csv``, cells repaired from the scan are marked there) give the
+five equivalent gains of (4.42)-(4.46) for the Heumann and new AAR wheels on new AAR rail, Gaussian (D.1, D.3) and
+trapezoidal (D.2, D.4) densities, at sigma = 0 .. 0.40 in.  Between rows the gains are interpolated linearly in
+sigma; outside the table is an error (nothing is clamped).
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+__all__ = ["GeometryGainTable", "geometry_gains", "PROFILES", "GAIN_COLUMNS"]
+
+PROFILES = ("heumann", "new_aar")
+#: the table columns, in the order of the generated models' per-wheelset gains
+GAIN_COLUMNS = ("lambda", "k_phi", "k_g", "k_delta1", "k_delta2")
+
+
+@dataclass(frozen=True)
+class GeometryGainTable:
+    """One Appendix D table.
+
+    Attributes
+    ----------
+    profile, pdf : str
+    sigma : numpy.ndarray
+        Strictly increasing rms excursions [in].
+    gains : numpy.ndarray
+        Shape (len(sigma), 5), columns :data:`GAIN_COLUMNS`.
+    """
+
+    profile: str
+    pdf: str
+    sigma: np.ndarray
+    gains: np.ndarray
+
+    def __call__(self, sigma) -> np.ndarray:
+        """Gains at rms excursion(s) ``sigma`` [in]: shape (..., 5).  Outside the table is an error."""
+        s = np.asarray(sigma, dtype=float)
+        lo, hi = self.sigma[0], self.sigma[-1]
+        if np.any(~np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
+            bad = s[(~np.isfinite(s)) | (s < lo) | (s > hi)].ravel()[0]
+            raise ValueError(f"rms excursion {bad:.4g} in is outside the {self.profile}/{self.pdf} gain table "
+                             f"({lo:g} to {hi:g} in): the wheelset runs beyond the tabulated flange range "
+                             "(the equivalent system is hunting or the input is too rough)")
+        return np.stack([np.interp(s, self.sigma, self.gains[:, k]) for k in range(len(GAIN_COLUMNS))], axis=-1)
+
+
+@lru_cache(maxsize=None)
+def _tables() -> dict:
+    text = resources.files("railgen").joinpath("data/appendix_d_gain_tables.csv").read_text()
+    rows = list(csv.DictReader(line for line in text.splitlines() if not line.startswith("#")))
+    out = {}
+    for key in {(r["profile"], r["pdf"]) for r in rows}:
+        sel = [r for r in rows if (r["profile"], r["pdf"]) == key]
+        sigma = np.array([float(r["sigma_in"]) for r in sel])
+        gains = np.array([[float(r[c]) for c in GAIN_COLUMNS] for r in sel])
+        if np.any(np.diff(sigma) <= 0):
+            raise ValueError(f"appendix_d_gain_tables.csv: the sigma column of {key[0]}/{key[1]} is not strictly "
+                             "increasing")
+        out[key] = GeometryGainTable(key[0], key[1], sigma, gains)
+    return out
+
+
+def geometry_gains(profile: str, pdf: str) -> GeometryGainTable:
+    """The Appendix D table for a profile (``heumann``, ``new_aar``) and density (``gaussian``, ``trapezoidal``)."""
+    tables = _tables()
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}; known profiles: {', '.join(PROFILES)}")
+    pdfs = sorted({p for (pr, p) in tables if pr == profile})
+    if (profile, pdf) not in tables:
+        raise ValueError(f"no {profile} geometry gains for density {pdf!r}; tabulated densities: {', '.join(pdfs)}")
+    return tables[(profile, pdf)]

@@ -1,0 +1,134 @@
+"""Statistical linearization of the generated half carbody: closed forms, exact covariance, Tables 5.1 and 5.2."""
+import json
+
+import numpy as np
+import pytest
+
+from railgen.cli import main
+from railgen.models import load_model
+from railgen.solvers.covariance import stationary_covariance
+from railgen.solvers.describing import (coulomb_gain, deadband_force, deadband_gain, describing_gain,
+                                        hardening_force, hardening_gain)
+from railgen.solvers.statlin import StatisticalLinearization, statlin
+from railgen.solvers.track import alignment_psd, alignment_variance, track_class
+from railgen.solvers.wheel_rail_gains import geometry_gains
+
+MODEL = load_model("sdp40_half_thesis")
+# Tables 5.1, 5.2 of the seed, Gaussian SL row (visible numbers): excursions #1-3, lateral primary strokes #1-3
+TABLE_5_1 = [0.12492, 0.09809, 0.05579, 0.16602, 0.18006, 0.22215]
+TABLE_5_2 = [0.14887, 0.12900, 0.094359, 0.22224, 0.21657, 0.27831]
+NAMES = ["excursion_1", "excursion_2", "excursion_3", "lateral_stroke_1", "lateral_stroke_2", "lateral_stroke_3"]
+
+
+@pytest.mark.parametrize("sigma", [0.02, 0.1, 0.3, 1.5])
+def test_gaussian_closed_forms_match_quadrature(sigma):
+    """(4.53), (4.55), (4.58) against K = E[x f(x)]/E[x^2] by quadrature (4.17)."""
+    k, d = 14400.0, 0.18756
+    assert deadband_gain(k, d, sigma) == pytest.approx(
+        describing_gain(lambda x: deadband_force(x, k, d), sigma, kinks=[d]), rel=1e-9)
+    k1, k2, dpsi = 1.872e8, 1.248e9, 4.74e-3
+    s = sigma * 1e-2
+    assert hardening_gain(k1, k2, dpsi, s) == pytest.approx(
+        describing_gain(lambda x: hardening_force(x, k1, k2, dpsi), s, kinks=[dpsi]), rel=1e-9)
+    T0 = 1e5
+    assert coulomb_gain(T0, sigma) == pytest.approx(
+        describing_gain(lambda x: T0 * np.sign(x), sigma, kinks=[]), rel=1e-9)
+
+
+def test_coulomb_lock_up_holds_the_gain():
+    assert coulomb_gain(1e5, 1e-4, sigma_low=1e-3) == coulomb_gain(1e5, 1e-3)
+    assert coulomb_gain(1e5, 2e-3, sigma_low=1e-3) < coulomb_gain(1e5, 1e-3)
+
+
+def test_track_spectrum_integral_closed_form():
+    cls, V = track_class(6), 40 * 17.6
+    w = np.logspace(-3, 3, 200001)
+    assert np.trapezoid(alignment_psd(w, V, cls), w) == pytest.approx(alignment_variance(w[0], w[-1], V, cls),
+                                                                      rel=1e-6)
+
+
+def test_frequency_integral_equals_lyapunov_covariance():
+    """The variances of every z from the frequency integral (exact delays) equal the stationary covariance of the
+    state space with the shaping filter (2.13)-(2.15) and Pade delays, at the SL-converged gains."""
+    sl = StatisticalLinearization(MODEL, speed_mph=40, grid=np.logspace(-4, 2.5, 30001))
+    res = sl.solve()
+    assert res.converged
+    g = np.array([res.gains[k] for k in MODEL.gain_names])
+    var_f = sl.sigma_of(g) ** 2
+    M, C, K, B0, B1 = sl.matrices(g)
+    var_l = stationary_covariance(M, C, K, B0, B1, sl.tau, sl.Zx, sl.Zu, sl.V, sl.track, pade_sections=8)
+    assert np.allclose(var_l, var_f, rtol=2e-4)
+    # and the SL result itself is self-consistent: its rms values are the Lyapunov ones at its own gains
+    sigma = np.array([res.rms[k] for k in MODEL.nonlinearity_inputs])
+    assert np.allclose(sigma**2, var_l, rtol=1e-3)
+
+
+@pytest.mark.parametrize("scheme", ["thesis", "anderson"])
+def test_table_5_1_at_40_mph(scheme):
+    res = statlin(MODEL, profile="heumann", pdf="gaussian", speed_mph=40, track_class=6, grid="thesis",
+                  scheme=scheme)
+    assert res.converged and res.stable and res.iterations <= 15
+    got = np.array([res.rms[k] for k in NAMES])
+    assert np.all(np.abs(got / TABLE_5_1 - 1) < 0.05), got
+
+
+def test_table_5_2_at_60_mph():
+    res = statlin(MODEL, profile="heumann", pdf="gaussian", speed_mph=60, track_class=6, grid="thesis")
+    assert res.converged and res.stable
+    got = np.array([res.rms[k] for k in NAMES])
+    assert np.all(np.abs(got / TABLE_5_2 - 1) < 0.12), got
+
+
+def test_hunting_is_reported_without_numbers(capsys):
+    assert main(["statlin", "--speed-mph", "100", "--thesis-grid", "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["converged"] is False and out["stable"] is False and out["rms"] == {}
+    assert "hunting" in out["message"]
+
+
+def test_statlin_json_fields(capsys):
+    assert main(["statlin", "--vehicle", "half", "--profile", "heumann", "--pdf", "gaussian", "--speed-mph", "40",
+                 "--track-class", "6", "--thesis-grid", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["inputs"]["speed_mph"] == 40 and out["converged"] and out["iterations"] > 0
+    assert set(NAMES) <= set(out["rms"])
+    assert {"real", "imag", "damping_ratio", "frequency_hz"} <= set(out["least_damped"])
+    assert "NaN" not in json.dumps(out)
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["statlin", "--speed-mph", "40", "--profile", "worn"], "unknown profile 'worn'; known profiles: heumann"),
+    (["statlin", "--speed-mph", "40", "--pdf", "cauchy"], "unknown density 'cauchy'"),
+    (["statlin", "--speed-mph", "0"], "positive speed"),
+    (["statlin", "--speed-mph", "40", "--track-class", "9"], "unknown track class 9"),
+    (["stability", "--speeds-mph", "90:30:5"], "empty or invalid speed range"),
+])
+def test_bad_input_is_a_clear_error(argv, needle, capsys):
+    assert main(argv) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_sigma_outside_the_gain_table_is_an_error():
+    table = geometry_gains("heumann", "gaussian")
+    with pytest.raises(ValueError, match="outside the heumann/gaussian gain table"):
+        table(0.45)
+    assert table(0.005)[0] == pytest.approx(0.088869)
+
+
+def test_stability_sweep_finds_a_critical_speed(capsys):
+    assert main(["stability", "--speeds-mph", "40:100:10", "--thesis-grid", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    crit = out["critical_speed_mph"]
+    assert crit is not None and 40 < crit < 100
+    reals = [r["real"] for r in out["least_damped"]]
+    below = [v for v, r in zip(out["speeds_mph"], reals) if r < 0]
+    assert max(below) < crit < min(v for v, r in zip(out["speeds_mph"], reals) if r >= 0)
+
+
+def test_solvers_do_not_import_sympy():
+    import subprocess
+    import sys
+    code = ("import sys; from railgen.models import load_model; from railgen.solvers.statlin import statlin; "
+            "statlin(load_model('sdp40_half_thesis'), speed_mph=40, grid='thesis'); print('sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
