@@ -13,7 +13,8 @@ import numpy as np
 from scipy import integrate, special
 
 __all__ = ["Density", "GAUSSIAN", "DENSITIES", "register_density", "density", "describing_gain",
-           "deadband_gain", "hardening_gain", "coulomb_gain", "deadband_force", "hardening_force"]
+           "deadband_gain", "hardening_gain", "coulomb_gain", "deadband_force", "hardening_force",
+           "trapezoid_shape", "trapezoidal_density", "trapezoidal_deadband_gain", "blend_weight"]
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,38 @@ class Density:
 GAUSSIAN = Density("gaussian", lambda x, s: np.exp(-0.5 * (np.asarray(x) / s) ** 2) / (np.sqrt(2 * np.pi) * s),
                    lambda s: 12.0 * s)
 DENSITIES: dict[str, Density] = {"gaussian": GAUSSIAN}
+
+
+def trapezoid_shape(sigma: float, a: float) -> tuple[float, float]:
+    """Flat half-width c and support half-width b of the trapezoidal density of Figure 5.12 at rms ``sigma``.
+
+    The fixed parameter is ``a`` (the axle clearance for excursions and primary strokes, Section 5.3); the variance of
+    a trapezoid flat on [-c, c] and zero beyond +-b is (c^2 + b^2)/6 (5.2):
+
+    * cases 1-2, sigma <= a/sqrt(6): triangle, c = 0, b = sqrt(6) sigma (5.4);
+    * cases 3-4, a/sqrt(6) < sigma <= a/sqrt(3): support held at a, flat part c = sqrt(6 sigma^2 - a^2) (5.3);
+    * case 5, sigma > a/sqrt(3): flat part held at a, support b = sqrt(6 sigma^2 - a^2) (5.3).
+    """
+    if not sigma > 0:
+        raise ValueError(f"trapezoidal density: sigma must be positive, got {sigma}")
+    if sigma <= a / np.sqrt(6.0):
+        return 0.0, np.sqrt(6.0) * sigma
+    r = np.sqrt(max(6.0 * sigma**2 - a**2, 0.0))
+    return (r, a) if sigma <= a / np.sqrt(3.0) else (a, r)
+
+
+def _trapezoid_pdf(x, sigma, a):
+    c, b = trapezoid_shape(sigma, a)
+    x = np.abs(np.asarray(x, dtype=float))
+    h = 1.0 / (c + b)
+    ramp = np.where(b > c, h * (b - x) / max(b - c, 1e-300), 0.0)
+    return np.where(x <= c, h, np.where(x <= b, ramp, 0.0))
+
+
+def trapezoidal_density(a: float) -> Density:
+    """The trapezoidal family of Figure 5.12 with fixed parameter ``a`` (Section 5.3, (5.2)-(5.4))."""
+    return Density(f"trapezoidal(a={a:g})", lambda x, s: _trapezoid_pdf(x, s, a),
+                   lambda s: trapezoid_shape(s, a)[1], lambda s: tuple(v for v in trapezoid_shape(s, a) if v > 0))
 
 
 def register_density(d: Density) -> None:
@@ -107,6 +140,23 @@ def hardening_gain(k1, k2, linear_range, sigma):
     return k1 + (k2 - k1) * (1.0 - special.erf(linear_range / (np.sqrt(2.0) * sigma)))
 
 
+def trapezoidal_deadband_gain(k, clearance, sigma):
+    """Gain of the dead-band spring with the trapezoidal density whose fixed parameter is the clearance (5.6).
+
+    Zero while the support stays inside the clearance (sigma <= d/sqrt(3), cases 1-4); beyond it (case 5, flat on
+    [-d, d], ramps to +-b, b = sqrt(6 sigma^2 - d^2)) the integral (5.5) is
+
+        K = k (b - d)^2 / (b^2 + d^2).
+
+    The seed prints the denominator as (b^2 - d^2); integrating (5.5) gives E[x f(x)] = k (b - d)^2 / 6 and
+    E[x^2] = (b^2 + d^2)/6, so the print is wrong (it agrees only as b -> infinity); the test shows it against
+    quadrature.
+    """
+    sigma = np.asarray(sigma, dtype=float)
+    b = np.sqrt(np.maximum(6.0 * sigma**2 - clearance**2, 0.0))
+    return np.where(sigma <= clearance / np.sqrt(3.0), 0.0, k * (b - clearance) ** 2 / (b**2 + clearance**2))
+
+
 def coulomb_gain(breakout, sigma, sigma_low=0.0):
     """Gaussian gain of ideal Coulomb friction T0 sgn(x) on a rate (4.58): sqrt(2/pi) T0 / sigma.
 
@@ -116,3 +166,15 @@ def coulomb_gain(breakout, sigma, sigma_low=0.0):
     """
     s = np.maximum(sigma, sigma_low)
     return np.sqrt(2.0 / np.pi) * breakout / s
+
+
+def blend_weight(sigma, a):
+    """Share of the trapezoidal gain in the ``trapezoidal_gaussian`` density (Section 5.3.2).
+
+    Gaussian at low rms (weight 0 up to a/sqrt(6), where the triangle of case 2 reaches the clearance), trapezoidal at
+    high rms (weight 1 from a/sqrt(3), the uniform density of case 4), a smooth cosine step between: the thesis
+    proposes Gaussian gains at low speed, trapezoidal at high and "a smoothing ... at intermediate speeds".
+    """
+    lo, hi = a / np.sqrt(6.0), a / np.sqrt(3.0)
+    t = np.clip((np.asarray(sigma, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+    return 0.5 - 0.5 * np.cos(np.pi * t)

@@ -10,15 +10,20 @@ complex solves).  A converged result whose equivalent system is unstable is repo
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
-from .describing import coulomb_gain, deadband_gain, hardening_gain
+from .describing import (blend_weight, coulomb_gain, deadband_gain, describing_gain, hardening_force,
+                         hardening_gain, trapezoidal_deadband_gain, trapezoidal_density)
 from .stability import modes, least_damped_mode
 from .track import MPH, alignment_psd, alignment_variance, track_class
 from .wheel_rail_gains import GAIN_COLUMNS, geometry_gains
 
-__all__ = ["StatlinResult", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G"]
+__all__ = ["StatlinResult", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G", "PDFS"]
+
+#: densities of the inputs to the nonlinearities (DESIGN.md names)
+PDFS = ("gaussian", "trapezoidal", "trapezoidal_gaussian")
 
 G = 386.4                     # in/s^2
 _GEOMETRY_ORDER = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
@@ -105,8 +110,8 @@ class StatisticalLinearization:
         A model with ``eqlin`` (the thesis level).
     profile : {"heumann", "new_aar"}
         Wheel profile of the Appendix D gains (all wheelsets).
-    pdf : str
-        Density of the inputs to the nonlinearities (``gaussian``).
+    pdf : {"gaussian", "trapezoidal", "trapezoidal_gaussian"}
+        Density of the inputs to the nonlinearities (Sections 5.2, 5.3, 5.3.2); see :meth:`gains`.
     speed_mph : float
     track_class : int
         FRA class 1-6.
@@ -127,12 +132,13 @@ class StatisticalLinearization:
                              "statistical linearization needs the thesis level")
         if not np.isfinite(speed_mph) or speed_mph <= 0:
             raise ValueError(f"--speed-mph must be a positive speed, got {speed_mph}")
-        if pdf != "gaussian":
-            raise ValueError(f"unknown density {pdf!r} for the suspension gains; known densities: gaussian")
+        if pdf not in PDFS:
+            raise ValueError(f"unknown density {pdf!r}; known densities: {', '.join(PDFS)}")
         if scheme not in ("thesis", "anderson"):
             raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: thesis, anderson")
         self.model, self.profile, self.pdf = model, profile, pdf
-        self.table = geometry_gains(profile, pdf)
+        self.table = geometry_gains(profile, "gaussian" if pdf == "gaussian" else "trapezoidal")
+        self.table_gaussian = geometry_gains(profile, "gaussian")
         self.track = track_class if hasattr(track_class, "A_a") else globals()["track_class"](track_class)
         self.speed_mph, self.V = float(speed_mph), float(speed_mph) * MPH
         self.scheme, self.sigma_low, self.tol, self.max_iterations = scheme, sigma_low, tol, max_iterations
@@ -172,6 +178,15 @@ class StatisticalLinearization:
                 plan["coul"].append((iz, gi[info["gain"]], P[pr["breakout"]]))
             else:
                 raise ValueError(f"no describing function for a {kind} element ({info.get('element')})")
+        clearance = {}
+        for zname in self.z_names:
+            info = elements[zname]
+            if info["kind"] == "deadband_spring":
+                clearance[zname.rsplit("_", 1)[1]] = P[info["parameters"]["clearance"]]
+        plan["geo_a"] = np.array([clearance.get(self.z_names[iz].rsplit("_", 1)[1], np.nan) for iz in plan["geo_z"]])
+        if self.pdf == "trapezoidal_gaussian" and np.any(np.isnan(plan["geo_a"])):
+            raise ValueError("the trapezoidal_gaussian density needs an axle clearance (a dead-band primary lateral "
+                             "spring) on every wheelset")
         order = [_TABLE_INDEX[g.rsplit("_", 1)[0]] for g in elements[self.z_names[plan["geo_z"][0]]]["gains"]] \
             if plan["geo_z"] else []
         plan["geo_cols"] = order
@@ -180,21 +195,55 @@ class StatisticalLinearization:
         return plan
 
     def gains(self, sigma: np.ndarray) -> np.ndarray:
-        """The gain vector at rms values ``sigma`` of the nonlinearity inputs (model order)."""
+        """The gain vector at rms values ``sigma`` of the nonlinearity inputs (model order).
+
+        ``gaussian``: Tables D.1/D.3 and (4.53), (4.55), (4.58).  ``trapezoidal``: Tables D.2/D.4, the dead band by
+        (5.6) (corrected) with the clearance as fixed parameter, the hardening spring by quadrature with its linear
+        range as fixed parameter; the Coulomb centreplate keeps the Gaussian form (its input, a rate, has no
+        clearance to fix the trapezoid).  ``trapezoidal_gaussian``: the two blended by :func:`blend_weight`, with the
+        axle clearance as the blend's scale for the excursions.
+        """
         sigma = np.asarray(sigma, dtype=float)
         g = np.zeros(len(self.model.gain_names))
         pl = self._gain_plan
+        pdf = self.pdf
         if pl["geo_z"]:
-            table = self.table(sigma[pl["geo_z"]])                      # (n_wheelsets, 5), errors outside
+            s_ex = sigma[pl["geo_z"]]
+            if pdf == "trapezoidal_gaussian":
+                w = blend_weight(s_ex, pl["geo_a"])[:, None]
+                table = (1 - w) * self.table_gaussian(s_ex) + w * self.table(s_ex)
+            else:
+                table = self.table(s_ex)                                  # (n_wheelsets, 5), errors outside
             g[np.array(pl["geo_gain"])] = table[:, pl["geo_cols"]]
         d, h, c = pl["dead"], pl["hard"], pl["coul"]
         if len(d):
-            g[d[:, 1].astype(int)] = deadband_gain(d[:, 2], d[:, 3], sigma[d[:, 0].astype(int)])
+            s_d = sigma[d[:, 0].astype(int)]
+            kg = deadband_gain(d[:, 2], d[:, 3], s_d)
+            if pdf != "gaussian":
+                kt = trapezoidal_deadband_gain(d[:, 2], d[:, 3], s_d)
+                kg = kt if pdf == "trapezoidal" else kg + blend_weight(s_d, d[:, 3]) * (kt - kg)
+            g[d[:, 1].astype(int)] = kg
         if len(h):
-            g[h[:, 1].astype(int)] = hardening_gain(h[:, 2], h[:, 3], h[:, 4], sigma[h[:, 0].astype(int)])
+            s_h = sigma[h[:, 0].astype(int)]
+            kg = hardening_gain(h[:, 2], h[:, 3], h[:, 4], s_h)
+            if pdf != "gaussian":
+                kt = np.array([self._trapezoidal_hardening(*row[2:], s_) for row, s_ in zip(h, s_h)])
+                kg = kt if pdf == "trapezoidal" else kg + blend_weight(s_h, h[:, 4]) * (kt - kg)
+            g[h[:, 1].astype(int)] = kg
         if len(c):
             g[c[:, 1].astype(int)] = coulomb_gain(c[:, 2], sigma[c[:, 0].astype(int)], self.sigma_low)
         return g
+
+    @staticmethod
+    def _trapezoidal_hardening(k1, k2, d, sigma):
+        """Hardening-spring gain with the trapezoidal density (fixed parameter: the linear range), interpolated in
+        log sigma in a table of quadratures (4.17) made once per spring."""
+        lg, vals = _hardening_table(float(k1), float(k2), float(d))
+        ls = np.log(sigma)
+        if not lg[0] <= ls <= lg[-1]:
+            raise ValueError(f"yaw stroke rms {sigma:.3g} rad outside the trapezoidal gain table of the hardening "
+                             f"spring ({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})")
+        return float(np.interp(ls, lg, vals))
 
     # --- response -----------------------------------------------------------------------------------------------
     def matrices(self, gains):
@@ -239,8 +288,23 @@ class StatisticalLinearization:
         return s0
 
     def solve(self, sigma0=None) -> StatlinResult:
-        """Iterate to the self-consistent rms values; see :class:`StatlinResult`."""
+        """Iterate to the self-consistent rms values; see :class:`StatlinResult`.
+
+        With the Anderson scheme, a run that stalls (the equivalent system staying stable) is continued from its
+        best point with the thesis's scheme, whose per-input step bounds do not cycle; the message says so.
+        """
+        sigma, converged, it, history, message = self._iterate(sigma0, self.scheme)
+        if not converged and self.scheme == "anderson" and message.startswith("did not converge"):
+            best = self._best
+            sigma, converged, it2, history2, message = self._iterate(best, "thesis")
+            it, history = it + it2, history + history2
+            message = (message if not converged else "converged") + " (Anderson stalled; finished with the " \
+                "thesis scheme (4.26)-(4.27))"
+        return self._result(sigma, converged, it, history, message)
+
+    def _iterate(self, sigma0, scheme):
         sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
+        self._best, best_res = sigma.copy(), np.inf
         history, message = [], ""
         prev_s = prev_c = None
         anderson_x, anderson_f = [], []
@@ -257,11 +321,13 @@ class StatisticalLinearization:
                 break
             res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
             history.append(float(res))
+            if res < best_res:
+                self._best, best_res = sigma.copy(), res
             if res < self.tol:
                 sigma = computed
                 converged = True
                 break
-            if self.scheme == "thesis":
+            if scheme == "thesis":
                 eps = np.ones_like(sigma)
                 if prev_s is not None:
                     ds = sigma - prev_s
@@ -278,7 +344,7 @@ class StatisticalLinearization:
                 sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
         else:
             message = f"did not converge in {self.max_iterations} iterations (residual {history[-1]:.3g})"
-        return self._result(sigma, converged, it, history, message)
+        return sigma, converged, it, history, message
 
     @staticmethod
     def _anderson_step(sigma, computed, xs, fs, history, memory=5, beta=0.5):
@@ -346,6 +412,14 @@ class StatisticalLinearization:
             acceleration_rms_g=acc, gains=dict(zip(self.model.gain_names, map(float, gains))), least_damped=ld,
             residual_history=history, quadrature_error=err, input_variance_outside_band=float(1 - band / total),
             frequencies_hz=self.f_hz, psd=psd, matrices={"M": M, "C": C, "K": K})
+
+
+@lru_cache(maxsize=64)
+def _hardening_table(k1: float, k2: float, d: float):
+    grid = np.logspace(np.log10(d) - 3, np.log10(d) + 3, 241)
+    dens = trapezoidal_density(d)
+    vals = [describing_gain(lambda x: hardening_force(x, k1, k2, d), s_, dens, kinks=[d]) for s_ in grid]
+    return np.log(grid), np.array(vals)
 
 
 def _z_jacobians(model, p):

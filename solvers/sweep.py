@@ -91,6 +91,10 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
     prev_shape = None
     for v in speeds:
         m, converged, msg = _analyse(model, v, gains, options, fixed_gains)
+        if m is None:                    # no gains at all: beyond the tables, the wheelset is on its flanges
+            rows.append({"real": None, "imag": None, "damping_ratio": None, "frequency_hz": None,
+                         "converged": False, "mode_change": False, "message": msg})
+            continue
         ld = least_damped_mode(m)
         shape = np.array([complex(d["magnitude"] * np.exp(1j * np.radians(d["phase_deg"])))
                           for d in ld["mode_shape"].values()])
@@ -101,11 +105,15 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
         rows.append({k: ld[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} |
                     {"converged": bool(converged), "mode_change": bool(change), "message": msg})
     crit = None
-    reals = [r["real"] for r in rows]
+    reals = [np.inf if r["real"] is None else r["real"] for r in rows]
+
+    def real_part(v):
+        m_ = _analyse(model, v, gains, options, fixed_gains)[0]
+        return 1.0 if m_ is None else least_damped_mode(m_)["real"]   # no stationary solution counts as unstable
+
     for k in range(len(speeds) - 1):
         if reals[k] < 0 <= reals[k + 1]:
-            f = lambda v: least_damped_mode(_analyse(model, v, gains, options, fixed_gains)[0])["real"]  # noqa
-            crit = float(brentq(f, speeds[k], speeds[k + 1], xtol=1e-3))
+            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=1e-3))
             break
     inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
     return StabilitySweep(inputs, speeds, rows, crit, changes)

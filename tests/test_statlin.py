@@ -132,3 +132,39 @@ def test_solvers_do_not_import_sympy():
             "statlin(load_model('sdp40_half_thesis'), speed_mph=40, grid='thesis'); print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_trapezoidal_deadband_closed_form_against_quadrature_and_the_print():
+    """(5.6) with the denominator b^2 + d^2 is the quadrature of (5.5); the printed b^2 - d^2 is not."""
+    from railgen.solvers.describing import trapezoidal_deadband_gain, trapezoidal_density
+    k, d = 14400.0, 0.18756
+    for sigma in (0.05, 0.1, 0.12, 0.2, 0.4, 1.0):
+        quad = describing_gain(lambda x: deadband_force(x, k, d), sigma, trapezoidal_density(d), kinks=[d])
+        assert float(trapezoidal_deadband_gain(k, d, sigma)) == pytest.approx(quad, rel=1e-9, abs=1e-9)
+        if sigma > d / np.sqrt(3) * 1.1 and sigma < 0.5:
+            b = np.sqrt(6 * sigma**2 - d**2)
+            printed = k * (b - d) ** 2 / (b**2 - d**2)
+            assert abs(printed - quad) > 0.05 * quad
+
+
+def test_trapezoidal_density_cases_of_figure_5_12():
+    from scipy.integrate import quad
+    from railgen.solvers.describing import trapezoid_shape, trapezoidal_density
+    d = 0.18756
+    dens = trapezoidal_density(d)
+    for sigma, case in ((0.05, (0.0, np.sqrt(6) * 0.05)), (d / np.sqrt(6), (0.0, d)), (d / np.sqrt(3), (d, d))):
+        assert np.allclose(trapezoid_shape(sigma, d), case)
+    for sigma in (0.03, 0.09, 0.1, 0.3):
+        w = dens.half_width(sigma)
+        pts = [p for p in dens.breakpoints(sigma) if 0 < p < w] or None
+        assert 2 * quad(lambda x: dens.pdf(x, sigma), 0, w, points=pts)[0] == pytest.approx(1.0, rel=1e-12)
+        assert 2 * quad(lambda x: x * x * dens.pdf(x, sigma), 0, w, points=pts)[0] == pytest.approx(sigma**2,
+                                                                                                  rel=1e-12)
+
+
+@pytest.mark.parametrize("profile", ["heumann", "new_aar"])
+def test_stability_finds_a_critical_speed_with_trapezoidal_densities(profile, capsys):
+    assert main(["stability", "--profile", profile, "--pdf", "trapezoidal", "--speeds-mph", "30:150:10",
+                 "--thesis-grid", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["critical_speed_mph"] is not None and 30 < out["critical_speed_mph"] < 150
