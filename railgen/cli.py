@@ -226,6 +226,33 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from .solvers.oscillators import verify_cases
+
+    rows = verify_cases()
+    if args.json:
+        print(json.dumps(_json_safe(rows), indent=2))
+    else:
+        for r in rows:
+            mark = "ok  " if r["passed"] else "FAIL"
+            print(f"{mark} {r['name']:32s} computed {r['computed']!s:22s} reference {r['reference']:.10g} "
+                  f"(tolerance {r['tolerance']:g})")
+    return 0 if all(r["passed"] for r in rows) else 1
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import run_benchmarks
+
+    r = run_benchmarks()
+    if args.json:
+        print(json.dumps(_json_safe(r), indent=2))
+    else:
+        for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s"):
+            print(f"{key:22s} {r[key] * 1e3:9.2f} ms   baseline {r['baseline_' + key] * 1e3:9.1f} ms   "
+                  f"ratio {r['ratio_' + key]:5.1f}x")
+    return 0
+
+
 def _add_case_options(p, speed: bool):
     p.add_argument("--vehicle", default="half", help="half (default) or full")
     p.add_argument("--profile", default="heumann", help="heumann (default) or new_aar")
@@ -281,6 +308,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_case_options(sb, speed=False)
     sb.add_argument("--speeds-mph", default="30:130:5", help="START:STOP:STEP (default 30:130:5)")
     sb.set_defaults(func=_cmd_stability)
+
+    ve = sub.add_parser("verify", help="built-in validation cases of the SL solver (Duffing, clearance spring)")
+    ve.add_argument("--json", action="store_true")
+    ve.set_defaults(func=_cmd_verify)
+
+    be = sub.add_parser("bench", help="benchmarks, each against its straightforward baseline in the same run")
+    be.add_argument("--json", action="store_true")
+    be.set_defaults(func=_cmd_bench)
 
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)

@@ -20,7 +20,7 @@ from .stability import modes, least_damped_mode
 from .track import MPH, alignment_psd, alignment_variance, track_class
 from .wheel_rail_gains import GAIN_COLUMNS, geometry_gains
 
-__all__ = ["StatlinResult", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G", "PDFS"]
+__all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G", "PDFS"]
 
 #: densities of the inputs to the nonlinearities (DESIGN.md names)
 PDFS = ("gaussian", "trapezoidal", "trapezoidal_gaussian")
@@ -101,7 +101,194 @@ class StatlinResult:
         return d
 
 
-class StatisticalLinearization:
+class EquivalentLinearization:
+    """The statistical linearization iteration on any equivalent-linear system (Section 4.3, 4.4).
+
+    A subclass provides ``gains(sigma)``, ``matrices(gains) -> (M, C, K, B0, B1)``, ``initial_sigma()``, ``case()``
+    and the attributes ``omega`` (grid, rad/s), ``f_hz``, ``grid``, ``S`` (one-sided input PSD per rad/s on the grid),
+    ``tau`` (input delays), ``Zx``, ``Zu`` (the nonlinearity inputs' maps), ``n``, ``m``, ``z_names``,
+    ``coordinate_names``, ``gain_names``, ``scheme``, ``tol``, ``max_iterations``.  The vehicle
+    (:class:`StatisticalLinearization`) and the validation oscillators (:mod:`railgen.solvers.oscillators`) share it.
+    """
+
+    def case(self) -> dict:
+        return {}
+
+    def input_variance_outside_band(self) -> float:
+        """Share of the input variance outside the frequency grid (0 when not defined, e.g. white noise)."""
+        return 0.0
+
+    # --- response -----------------------------------------------------------------------------------------------
+    def _grid_constants(self):
+        """Per-grid constants, made once: w^2, jw, the delay factors e^{-jw tau} and the z map of the input."""
+        c = self.__dict__.get("_gc")
+        if c is None or c[0] is not self.omega:
+            w = self.omega
+            e = np.exp(-1j * w[:, None] * self.tau[None, :])                            # (nw, m)
+            jw = 1j * w[:, None]
+            zin = e @ self.Zu[:, :self.m].T + (jw * e) @ self.Zu[:, self.m:].T
+            c = (self.omega, (w**2)[:, None, None], jw[:, :, None], e, jw, zin)
+            self._gc = c
+        return c[1:]
+
+    def response(self, gains):
+        """Transfer functions of the states and of z at every grid frequency (one stacked solve)."""
+        M, C, K, B0, B1 = self.matrices(gains)
+        w2, jw3, e, jw, zin = self._grid_constants()
+        A = K[None] - w2 * M[None] + jw3 * C[None]
+        rhs = e @ B0.T + jw * (e @ B1.T)
+        Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
+        n = self.n
+        Hz = Y @ self.Zx[:, :n].T + (jw * Y) @ self.Zx[:, n:].T + zin
+        return Y, Hz, (M, C, K, B0, B1)
+
+    def _integrate(self, H2):
+        """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
+        y = H2 * self.S[:, None]
+        return np.trapezoid(y, self.omega, axis=0)
+
+    def sigma_of(self, gains):
+        _, Hz, _ = self.response(gains)
+        return np.sqrt(self._integrate(np.abs(Hz) ** 2))
+
+    # --- iteration ----------------------------------------------------------------------------------------------
+    def solve(self, sigma0=None) -> StatlinResult:
+        """Iterate to the self-consistent rms values; see :class:`StatlinResult`.
+
+        With the Anderson scheme, a run that stalls (the equivalent system staying stable) is continued from its
+        best point with the thesis's scheme, whose per-input step bounds do not cycle; the message says so.
+        """
+        sigma, converged, it, history, message = self._iterate(sigma0, self.scheme)
+        if not converged and self.scheme == "anderson" and message.startswith("did not converge"):
+            best = self._best
+            sigma, converged, it2, history2, message = self._iterate(best, "thesis")
+            it, history = it + it2, history + history2
+            message = (message if not converged else "converged") + " (Anderson stalled; finished with the " \
+                "thesis scheme (4.26)-(4.27))"
+        return self._result(sigma, converged, it, history, message)
+
+    def _iterate(self, sigma0, scheme):
+        sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
+        self._best, best_res = sigma.copy(), np.inf
+        history, message = [], ""
+        prev_s = prev_c = None
+        anderson_x, anderson_f = [], []
+        converged = False
+        it = 0
+        for it in range(1, self.max_iterations + 1):
+            try:
+                computed = self.sigma_of(self.gains(sigma))
+            except ValueError as exc:
+                message = f"no stationary solution: {exc}"
+                break
+            if not np.all(np.isfinite(computed)):
+                message = "no stationary solution: the variance integral is not finite"
+                break
+            res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
+            history.append(float(res))
+            if res < best_res:
+                self._best, best_res = sigma.copy(), res
+            elif it >= 12 and it % 4 == 0 and not self._stable(sigma):
+                message = ("no stationary solution: the equivalent linear system is unstable during the iteration "
+                           f"(hunting; iteration {it})")
+                break
+            if res < self.tol:
+                sigma = computed
+                converged = True
+                break
+            if scheme == "thesis":
+                eps = np.ones_like(sigma)
+                if prev_s is not None:
+                    ds = sigma - prev_s
+                    ok = np.abs(ds) > 1e-14 * np.abs(sigma)
+                    deriv = np.where(ok, (computed - prev_c) / np.where(ok, ds, 1.0), 0.0)
+                    with np.errstate(divide="ignore"):
+                        eps = np.where(ok, 1.0 / (1.0 - deriv), 1.0)
+                    eps = np.clip(np.where(np.isfinite(eps), eps, 1.0), 0.1, 1.0)          # bounds of (4.27)
+                diff = computed - sigma
+                diff = np.clip(diff, -sigma, sigma)                                       # the listing's step bound
+                prev_s, prev_c = sigma, computed
+                sigma = sigma + eps * diff                                                # (4.26)
+            else:
+                sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
+        else:
+            message = f"did not converge in {self.max_iterations} iterations (residual {history[-1]:.3g})"
+        return sigma, converged, it, history, message
+
+    def _stable(self, sigma) -> bool:
+        try:
+            M, C, K = self.matrices(self.gains(sigma))[:3]
+        except ValueError:
+            return False
+        return bool(np.max(modes(M, C, K)["eigenvalues"].real) < 0)
+
+    @staticmethod
+    def _anderson_step(sigma, computed, xs, fs, history, memory=5, beta=0.5):
+        """Anderson acceleration (type II, mixing beta) of x -> log sigma_c(exp x), restarted when it stalls."""
+        x, f = np.log(sigma), np.log(computed) - np.log(sigma)
+        if len(history) > 1 and history[-1] > 2.0 * min(history[:-1]):
+            xs.clear()
+            fs.clear()
+        xs.append(x)
+        fs.append(f)
+        del xs[:-memory], fs[:-memory]
+        if len(fs) > 1:
+            dF = np.diff(np.array(fs), axis=0).T
+            dX = np.diff(np.array(xs), axis=0).T
+            gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
+            x_new = x + beta * f - (dX + beta * dF) @ gamma
+        else:
+            x_new = x + beta * f
+        return np.exp(x + np.clip(x_new - x, -0.7, 0.7))
+
+    def _result(self, sigma, converged, iterations, history, message) -> StatlinResult:
+        self._last_sigma = sigma
+        inputs = self.case()
+        try:
+            gains = self.gains(sigma)
+        except ValueError as exc:
+            return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
+        Y, Hz, mats = self.response(gains)
+        M, C, K = mats[:3]
+        mds = modes(M, C, K, self.coordinate_names)
+        ld = least_damped_mode(mds)
+        stable = bool(np.max(mds["eigenvalues"].real) < 0)
+        if converged and not stable:
+            converged = False
+            message = ("no stationary solution: the equivalent linear system is unstable at the converged gains "
+                       f"(hunting; least damped mode {ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g})")
+        if not converged:
+            return StatlinResult(inputs, False, stable, iterations, message or "not converged", least_damped=ld,
+                                 residual_history=history)
+        names = self.coordinate_names
+        w = self.omega[:, None]
+        var_q = self._integrate(np.abs(Y) ** 2)
+        var_v = self._integrate(np.abs(w * Y) ** 2)
+        var_a = self._integrate(np.abs(w**2 * Y) ** 2)
+        rms_states = {nm: float(np.sqrt(v)) for nm, v in zip(names, var_q)}
+        rms_states.update({f"{nm}_dot": float(np.sqrt(v)) for nm, v in zip(names, var_v)})
+        acc = {}
+        for k, nm in enumerate(names):
+            if nm.startswith("y_t") or nm == "y_c":
+                label = f"truck_{nm[3:]}" if nm.startswith("y_t") else "carbody"
+                acc[label] = float(np.sqrt(var_a[k]) / G)
+        var_z = self._integrate(np.abs(Hz) ** 2)
+        err = 0.0
+        if self.grid == "dense":
+            coarse = np.trapezoid((np.abs(Hz) ** 2 * self.S[:, None])[::2], self.omega[::2], axis=0)
+            err = float(np.max(np.abs(coarse - var_z) / np.maximum(var_z, 1e-300)) / 3.0)
+        psd = {nm: 2 * np.pi * np.abs(Hz[:, k]) ** 2 * self.S for k, nm in enumerate(self.z_names)}
+        return StatlinResult(
+            inputs=inputs, converged=True, stable=stable, iterations=iterations, message="converged",
+            rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
+            acceleration_rms_g=acc, gains=dict(zip(self.gain_names, map(float, gains))), least_damped=ld,
+            residual_history=history, quadrature_error=err, input_variance_outside_band=self.input_variance_outside_band(),
+            frequencies_hz=self.f_hz, psd=psd, matrices={"M": M, "C": C, "K": K})
+
+
+
+
+class StatisticalLinearization(EquivalentLinearization):
     """Statistical linearization of a generated model for one case.
 
     Parameters
@@ -147,6 +334,7 @@ class StatisticalLinearization:
         self.p = model.parameters(**(parameters or {}))
         self._pmap = dict(zip(model.parameter_names, self.p))
         self.z_names = model.nonlinearity_inputs
+        self.coordinate_names, self.gain_names = model.coordinates, model.gain_names
         self.n = len(model.coordinates)
         self.m = len(model.manifest["inputs"]) // 2
         self.tau = np.array(model.delays(self.p, self.V)).ravel()
@@ -245,34 +433,11 @@ class StatisticalLinearization:
                              f"spring ({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})")
         return float(np.interp(ls, lg, vals))
 
-    # --- response -----------------------------------------------------------------------------------------------
+    # --- the vehicle's side of the iteration -------------------------------------------------------------------
     def matrices(self, gains):
+        """(M, C, K, B0, B1) of the generated model's ``eqlin`` at these gains."""
         return [np.array(m_) for m_ in self.model.eqlin(gains, self.p, self.V)]
 
-    def response(self, gains):
-        """Transfer functions of the states and of z at every grid frequency (one stacked solve)."""
-        M, C, K, B0, B1 = self.matrices(gains)
-        w = self.omega[:, None, None]
-        A = K[None] - w**2 * M[None] + 1j * w * C[None]
-        e = np.exp(-1j * self.omega[:, None] * self.tau[None, :])                       # (nw, m)
-        rhs = np.einsum("ij,wj->wi", B0, e) + 1j * self.omega[:, None] * np.einsum("ij,wj->wi", B1, e)
-        Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
-        n, m = self.n, self.m
-        jw = 1j * self.omega[:, None]
-        Hz = (Y @ self.Zx[:, :n].T + (jw * Y) @ self.Zx[:, n:].T + e @ self.Zu[:, :m].T
-              + (jw * e) @ self.Zu[:, m:].T)
-        return Y, Hz, (M, C, K, B0, B1)
-
-    def _integrate(self, H2):
-        """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
-        y = H2 * self.S[:, None]
-        return np.trapezoid(y, self.omega, axis=0)
-
-    def sigma_of(self, gains):
-        _, Hz, _ = self.response(gains)
-        return np.sqrt(self._integrate(np.abs(Hz) ** 2))
-
-    # --- iteration ----------------------------------------------------------------------------------------------
     def initial_sigma(self) -> np.ndarray:
         """A starting point from the elements' own scales: 0.1 in of excursion, the dead band's clearance, half the
         hardening spring's linear range, ten times the Coulomb lock-up rate."""
@@ -287,131 +452,15 @@ class StatisticalLinearization:
                      "coulomb": lambda: 10.0 * self.sigma_low}[info["kind"]]()
         return s0
 
-    def solve(self, sigma0=None) -> StatlinResult:
-        """Iterate to the self-consistent rms values; see :class:`StatlinResult`.
+    def case(self) -> dict:
+        return {"model": self.model.name, "profile": self.profile, "pdf": self.pdf, "speed_mph": self.speed_mph,
+                "track_class": self.track.number, "grid": self.grid, "scheme": self.scheme,
+                "sigma_low": self.sigma_low}
 
-        With the Anderson scheme, a run that stalls (the equivalent system staying stable) is continued from its
-        best point with the thesis's scheme, whose per-input step bounds do not cycle; the message says so.
-        """
-        sigma, converged, it, history, message = self._iterate(sigma0, self.scheme)
-        if not converged and self.scheme == "anderson" and message.startswith("did not converge"):
-            best = self._best
-            sigma, converged, it2, history2, message = self._iterate(best, "thesis")
-            it, history = it + it2, history + history2
-            message = (message if not converged else "converged") + " (Anderson stalled; finished with the " \
-                "thesis scheme (4.26)-(4.27))"
-        return self._result(sigma, converged, it, history, message)
-
-    def _iterate(self, sigma0, scheme):
-        sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
-        self._best, best_res = sigma.copy(), np.inf
-        history, message = [], ""
-        prev_s = prev_c = None
-        anderson_x, anderson_f = [], []
-        converged = False
-        it = 0
-        for it in range(1, self.max_iterations + 1):
-            try:
-                computed = self.sigma_of(self.gains(sigma))
-            except ValueError as exc:
-                message = f"no stationary solution: {exc}"
-                break
-            if not np.all(np.isfinite(computed)):
-                message = "no stationary solution: the variance integral is not finite"
-                break
-            res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
-            history.append(float(res))
-            if res < best_res:
-                self._best, best_res = sigma.copy(), res
-            if res < self.tol:
-                sigma = computed
-                converged = True
-                break
-            if scheme == "thesis":
-                eps = np.ones_like(sigma)
-                if prev_s is not None:
-                    ds = sigma - prev_s
-                    ok = np.abs(ds) > 1e-14 * np.abs(sigma)
-                    deriv = np.where(ok, (computed - prev_c) / np.where(ok, ds, 1.0), 0.0)
-                    with np.errstate(divide="ignore"):
-                        eps = np.where(ok, 1.0 / (1.0 - deriv), 1.0)
-                    eps = np.clip(np.where(np.isfinite(eps), eps, 1.0), 0.1, 1.0)          # bounds of (4.27)
-                diff = computed - sigma
-                diff = np.clip(diff, -sigma, sigma)                                       # the listing's step bound
-                prev_s, prev_c = sigma, computed
-                sigma = sigma + eps * diff                                                # (4.26)
-            else:
-                sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
-        else:
-            message = f"did not converge in {self.max_iterations} iterations (residual {history[-1]:.3g})"
-        return sigma, converged, it, history, message
-
-    @staticmethod
-    def _anderson_step(sigma, computed, xs, fs, history, memory=5, beta=0.5):
-        """Anderson acceleration (type II, mixing beta) of x -> log sigma_c(exp x), restarted when it stalls."""
-        x, f = np.log(sigma), np.log(computed) - np.log(sigma)
-        if len(history) > 1 and history[-1] > 2.0 * min(history[:-1]):
-            xs.clear()
-            fs.clear()
-        xs.append(x)
-        fs.append(f)
-        del xs[:-memory], fs[:-memory]
-        if len(fs) > 1:
-            dF = np.diff(np.array(fs), axis=0).T
-            dX = np.diff(np.array(xs), axis=0).T
-            gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
-            x_new = x + beta * f - (dX + beta * dF) @ gamma
-        else:
-            x_new = x + beta * f
-        return np.exp(x + np.clip(x_new - x, -0.7, 0.7))
-
-    def _result(self, sigma, converged, iterations, history, message) -> StatlinResult:
-        self._last_sigma = sigma
-        inputs = {"model": self.model.name, "profile": self.profile, "pdf": self.pdf, "speed_mph": self.speed_mph,
-                  "track_class": self.track.number, "grid": self.grid, "scheme": self.scheme,
-                  "sigma_low": self.sigma_low}
-        try:
-            gains = self.gains(sigma)
-        except ValueError as exc:
-            return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
-        Y, Hz, mats = self.response(gains)
-        M, C, K = mats[:3]
-        mds = modes(M, C, K, self.model.coordinates)
-        ld = least_damped_mode(mds)
-        stable = bool(np.max(mds["eigenvalues"].real) < 0)
-        if converged and not stable:
-            converged = False
-            message = ("no stationary solution: the equivalent linear system is unstable at the converged gains "
-                       f"(hunting; least damped mode {ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g})")
-        if not converged:
-            return StatlinResult(inputs, False, stable, iterations, message or "not converged", least_damped=ld,
-                                 residual_history=history)
-        names = self.model.coordinates
-        w = self.omega[:, None]
-        var_q = self._integrate(np.abs(Y) ** 2)
-        var_v = self._integrate(np.abs(w * Y) ** 2)
-        var_a = self._integrate(np.abs(w**2 * Y) ** 2)
-        rms_states = {nm: float(np.sqrt(v)) for nm, v in zip(names, var_q)}
-        rms_states.update({f"{nm}_dot": float(np.sqrt(v)) for nm, v in zip(names, var_v)})
-        acc = {}
-        for k, nm in enumerate(names):
-            if nm.startswith("y_t") or nm == "y_c":
-                label = f"truck_{nm[3:]}" if nm.startswith("y_t") else "carbody"
-                acc[label] = float(np.sqrt(var_a[k]) / G)
-        var_z = self._integrate(np.abs(Hz) ** 2)
-        err = 0.0
-        if self.grid == "dense":
-            coarse = np.trapezoid((np.abs(Hz) ** 2 * self.S[:, None])[::2], self.omega[::2], axis=0)
-            err = float(np.max(np.abs(coarse - var_z) / np.maximum(var_z, 1e-300)) / 3.0)
+    def input_variance_outside_band(self) -> float:
         total = alignment_variance(1e-9, 1e9, self.V, self.track)
         band = alignment_variance(self.omega[0], self.omega[-1], self.V, self.track)
-        psd = {nm: 2 * np.pi * np.abs(Hz[:, k]) ** 2 * self.S for k, nm in enumerate(self.z_names)}
-        return StatlinResult(
-            inputs=inputs, converged=True, stable=stable, iterations=iterations, message="converged",
-            rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
-            acceleration_rms_g=acc, gains=dict(zip(self.model.gain_names, map(float, gains))), least_damped=ld,
-            residual_history=history, quadrature_error=err, input_variance_outside_band=float(1 - band / total),
-            frequencies_hz=self.f_hz, psd=psd, matrices={"M": M, "C": C, "K": K})
+        return float(1 - band / total)
 
 
 @lru_cache(maxsize=64)

@@ -49,12 +49,13 @@ class StabilitySweep:
         return asdict(self)
 
 
-def _analyse(model, speed, gains_mode, options, fixed_gains):
+def _analyse(model, speed, gains_mode, options, fixed_gains, sigma0=None):
     sl = StatisticalLinearization(model, speed_mph=speed, **options)
     if gains_mode == "fixed":
         gains, converged, msg = fixed_gains, True, "fixed gains"
     else:
-        res = sl.solve()
+        res = sl.solve(sigma0)
+        sl.converged_sigma = np.array([res.rms[k] for k in model.nonlinearity_inputs]) if res.converged else None
         converged = res.converged
         msg = res.message
         try:
@@ -62,7 +63,9 @@ def _analyse(model, speed, gains_mode, options, fixed_gains):
         except (AttributeError, ValueError):
             return None, False, msg
     M, C, K = sl.matrices(gains)[:3]
-    return modes(M, C, K, model.coordinates), converged, msg
+    out = modes(M, C, K, model.coordinates)
+    out["sigma"] = getattr(sl, "converged_sigma", None)
+    return out, converged, msg
 
 
 def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **options) -> StabilitySweep:
@@ -87,10 +90,11 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
         raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds_mph}")
     if gains == "fixed" and fixed_gains is None:
         raise ValueError("a fixed-gain sweep needs fixed_gains")
-    rows, shapes, changes = [], [], []
+    rows, changes, branch = [], [], []
     prev_shape = None
     for v in speeds:
         m, converged, msg = _analyse(model, v, gains, options, fixed_gains)
+        branch.append(None if m is None else m.get("sigma"))
         if m is None:                    # no gains at all: beyond the tables, the wheelset is on its flanges
             rows.append({"real": None, "imag": None, "damping_ratio": None, "frequency_hz": None,
                          "converged": False, "mode_change": False, "message": msg})
@@ -105,15 +109,23 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
         rows.append({k: ld[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} |
                     {"converged": bool(converged), "mode_change": bool(change), "message": msg})
     crit = None
-    reals = [np.inf if r["real"] is None else r["real"] for r in rows]
-
-    def real_part(v):
-        m_ = _analyse(model, v, gains, options, fixed_gains)[0]
-        return 1.0 if m_ is None else least_damped_mode(m_)["real"]   # no stationary solution counts as unstable
+    # the critical speed is where the stationary (SL-converged) solution's least damped mode reaches zero damping;
+    # a speed without a stationary solution lies beyond it (its eigenvalues, at unconverged gains, mean nothing)
+    reals = [r["real"] if (r["converged"] and r["real"] is not None) else np.inf for r in rows]
 
     for k in range(len(speeds) - 1):
         if reals[k] < 0 <= reals[k + 1]:
-            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=1e-3))
+            start = branch[k]            # follow the stationary branch from the last stable speed (continuation)
+
+            known = {speeds[k]: reals[k], speeds[k + 1]: 1.0 if not np.isfinite(reals[k + 1]) else reals[k + 1]}
+
+            def real_part(v):
+                if v in known:           # the bracket's ends are the sweep's own results
+                    return known[v]
+                m_, ok, _ = _analyse(model, v, gains, options, fixed_gains, start)
+                return least_damped_mode(m_)["real"] if (ok and m_ is not None) else 1.0
+
+            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=1e-2))
             break
     inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
     return StabilitySweep(inputs, speeds, rows, crit, changes)
