@@ -114,6 +114,27 @@ class GeneratedModel:
         """``delays(p, V) -> tau``."""
         return self.function("delays")
 
+    def eqlin_stacked(self):
+        """``eqlin`` as one SX Function with the five matrices side by side, [M C K B0 B1] (one call, one copy)."""
+        if "eqlin_stacked" not in self._functions:
+            ca = _casadi()
+            f = self.eqlin
+            args = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+            self._functions["eqlin_stacked"] = ca.Function("eqlin_stacked", args, [ca.horzcat(*f(*args))],
+                                                           [f.name_in(k) for k in range(f.n_in())], ["MCKB"])
+        return self._functions["eqlin_stacked"]
+
+    def z_maps(self):
+        """``z_maps(p) -> (Zx, Zu)``: the (linear) nonlinearity inputs as z = Zx x + Zu u, by CasADi AD of ``z``."""
+        if "z_maps" not in self._functions:
+            ca = _casadi()
+            f = self.z
+            x, u, p = (ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(3))
+            z = f(x, u, p)
+            self._functions["z_maps"] = ca.Function("z_maps", [p], [ca.jacobian(z, x), ca.jacobian(z, u)],
+                                                    ["p"], ["Zx", "Zu"])
+        return self._functions["z_maps"]
+
     def rhs_jacobian(self):
         """``rhs_jac(x, u, p, V, geometry) -> (A, B)``: d xdot/dx and d xdot/du by CasADi AD of ``rhs``."""
         if "rhs_jac" not in self._functions:

@@ -8,7 +8,11 @@ __all__ = ["modes", "least_damped_mode"]
 
 
 def modes(M, C, K, names=None) -> dict:
-    """Eigenvalues and mode shapes of the first-order system [y; y'] (generalised problem, no M inverse).
+    """Eigenvalues and mode shapes of the first-order system [y; y'] of M y'' + C y' + K y = 0.
+
+    The mass matrix of the generated models is diagonal and positive, so the standard problem of
+    [[0, I], [-M^-1 K, -M^-1 C]] is used (a numeric solve with M, not a symbolic inverse); a singular M falls back to
+    the generalised problem.
 
     Returns
     -------
@@ -16,9 +20,14 @@ def modes(M, C, K, names=None) -> dict:
         ``eigenvalues`` (complex, 2n), ``shapes`` (n x 2n, the displacement parts), ``names``.
     """
     n = M.shape[0]
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
-    B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-    lam, vec = sla.eig(A, B)
+    try:
+        MK, MC = np.linalg.solve(M, K), np.linalg.solve(M, C)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-MK, -MC]])
+        lam, vec = np.linalg.eig(A)
+    except np.linalg.LinAlgError:
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+        B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+        lam, vec = sla.eig(A, B)
     return {"eigenvalues": lam, "shapes": vec[:n], "names": list(names or range(n))}
 
 

@@ -340,8 +340,9 @@ class StatisticalLinearization(EquivalentLinearization):
         self.tau = np.array(model.delays(self.p, self.V)).ravel()
         self.omega = 2 * np.pi * self.f_hz
         self.S = alignment_psd(self.omega, self.V, self.track)                        # per rad/s
-        jac = _z_jacobians(model, self.p)
-        self.Zx, self.Zu = jac
+        Zx, Zu = model.z_maps()(self.p)
+        self.Zx, self.Zu = Zx.full(), Zu.full()
+        self._eqlin = model.eqlin_stacked()
         self._gain_plan = self._plan()
 
     # --- gains ------------------------------------------------------------------------------------------------
@@ -436,7 +437,9 @@ class StatisticalLinearization(EquivalentLinearization):
     # --- the vehicle's side of the iteration -------------------------------------------------------------------
     def matrices(self, gains):
         """(M, C, K, B0, B1) of the generated model's ``eqlin`` at these gains."""
-        return [np.array(m_) for m_ in self.model.eqlin(gains, self.p, self.V)]
+        big = self._eqlin(gains, self.p, self.V).full()
+        n, m = self.n, self.m
+        return [big[:, :n], big[:, n:2 * n], big[:, 2 * n:3 * n], big[:, 3 * n:3 * n + m], big[:, 3 * n + m:]]
 
     def initial_sigma(self) -> np.ndarray:
         """A starting point from the elements' own scales: 0.1 in of excursion, the dead band's clearance, half the
@@ -469,16 +472,6 @@ def _hardening_table(k1: float, k2: float, d: float):
     dens = trapezoidal_density(d)
     vals = [describing_gain(lambda x: hardening_force(x, k1, k2, d), s_, dens, kinks=[d]) for s_ in grid]
     return np.log(grid), np.array(vals)
-
-
-def _z_jacobians(model, p):
-    import casadi as ca
-    f = model.z
-    x, u = ca.MX.sym("x", f.size1_in(0)), ca.MX.sym("u", f.size1_in(1))
-    z = f(x, u, p)
-    J = ca.Function("zj", [x, u], [ca.jacobian(z, x), ca.jacobian(z, u)])
-    Jx, Ju = J(np.zeros(f.size1_in(0)), np.zeros(f.size1_in(1)))
-    return np.array(Jx), np.array(Ju)
 
 
 def statlin(model, **options) -> StatlinResult:
