@@ -15,7 +15,7 @@ from importlib import resources
 import numpy as np
 
 __all__ = ["TrackClass", "track_class", "TRACK_CLASSES", "alignment_psd", "alignment_variance", "OMEGA_C",
-           "OMEGA_A", "MPH"]
+           "OMEGA_A", "MPH", "AlignmentRealization", "synthesize_alignment", "spatial_psd", "axle_inputs"]
 
 #: cut-off spatial frequencies [rad/ft]: Omega_c for all classes (listing WC = 0.2513/12 V), Omega_A of the deck
 OMEGA_C = 0.2513
@@ -76,3 +76,93 @@ def alignment_variance(omega_low: float, omega_high: float, speed_in_s: float, c
     wc, wa = cls.Omega_c * v, cls.Omega_A * v
     F = lambda w: (np.arctan(w / wa) / wa - np.arctan(w / wc) / wc) / (wc**2 - wa**2)   # noqa: E731
     return float(cls.A_a * wc**2 * v * (F(omega_high) - F(omega_low)))
+
+
+# --- synthesis in space: white noise through the shaping filter (2.13)-(2.15) ------------------------------------
+@dataclass(frozen=True)
+class AlignmentRealization:
+    """One realization of the alignment in space, sampled every ``dx`` feet from x = 0.
+
+    Attributes
+    ----------
+    dx : float
+        Spatial step [ft].
+    y : numpy.ndarray
+        Alignment [in].
+    slope : numpy.ndarray
+        dy/dx [in/ft] (the filter's second state), so that an axle at speed v [ft/s] sees the rate v * slope.
+    seed : int
+    track : TrackClass
+    """
+
+    dx: float
+    y: np.ndarray
+    slope: np.ndarray
+    seed: int
+    track: TrackClass
+
+    def at(self, x_ft) -> tuple[np.ndarray, np.ndarray]:
+        """Alignment and slope at positions ``x_ft`` (linear interpolation; outside the realization is an error)."""
+        x = np.asarray(x_ft, dtype=float)
+        end = self.dx * (len(self.y) - 1)
+        if np.any(x < 0) or np.any(x > end):
+            raise ValueError(f"track position outside the realization (0 to {end:.1f} ft): synthesize a longer one")
+        grid = np.arange(len(self.y)) * self.dx
+        return np.interp(x, grid, self.y), np.interp(x, grid, self.slope)
+
+
+def _filter_matrices(cls: TrackClass):
+    a, c = cls.Omega_A, cls.Omega_c
+    A = np.array([[0.0, 1.0], [-a * c, -(a + c)]])
+    # intensity of the spatial white noise that makes the one-sided PSD per cycle/ft equal to (2.9):
+    # S_A = 2 q |H|^2 with |H|^2 = 1/((W^2 + a^2)(W^2 + c^2)), so q = pi A_a Omega_c^2.  (The seed's (2.14),
+    # q = 2 pi^2 A_a Omega_c^2, goes with its white-noise density S_i = q/pi per rad/ft and a spectrum per rad/ft.)
+    q = np.pi * cls.A_a * cls.Omega_c**2
+    return A, q
+
+
+def synthesize_alignment(length_ft: float, dx_ft: float, cls: TrackClass, seed: int) -> AlignmentRealization:
+    """A stationary alignment realization of (2.9) over ``length_ft`` at steps ``dx_ft``, reproducible by ``seed``.
+
+    The shaping filter y'' + (Omega_A + Omega_c) y' + Omega_A Omega_c y = eta(x) (2.15) is discretised exactly
+    (Van Loan: transition matrix and the covariance of the integrated noise over one step), and started from its
+    stationary covariance, so there is no transient to discard.
+    """
+    from scipy import linalg
+    if not (length_ft > 0 and dx_ft > 0):
+        raise ValueError("the track length and step must be positive")
+    A, q = _filter_matrices(cls)
+    n = int(np.ceil(length_ft / dx_ft)) + 1
+    Bq = np.array([[0.0, 0.0], [0.0, q]])
+    big = linalg.expm(np.block([[-A, Bq], [np.zeros((2, 2)), A.T]]) * dx_ft)
+    Phi = big[2:, 2:].T
+    Qd = Phi @ big[:2, 2:]
+    Qd = 0.5 * (Qd + Qd.T)
+    P = linalg.solve_continuous_lyapunov(A, -Bq)
+    rng = np.random.default_rng(seed)
+    Lq, Lp = np.linalg.cholesky(Qd), np.linalg.cholesky(0.5 * (P + P.T))
+    s = np.empty((n, 2))
+    s[0] = Lp @ rng.standard_normal(2)                 # first the start, then the steps: a longer run extends it
+    noise = rng.standard_normal((n, 2)) @ Lq.T
+    for k in range(1, n):            # a 2-state recursion (vectorising it buys nothing measurable here)
+        s[k] = Phi @ s[k - 1] + noise[k]
+    return AlignmentRealization(dx_ft, s[:, 0], s[:, 1], seed, cls)
+
+
+def spatial_psd(Omega, cls: TrackClass):
+    """(2.9): one-sided alignment PSD [in^2 per cycle/ft] at spatial frequency ``Omega`` [rad/ft]."""
+    W2 = np.asarray(Omega, dtype=float) ** 2
+    return 2 * np.pi * cls.A_a * cls.Omega_c**2 / ((W2 + cls.Omega_A**2) * (W2 + cls.Omega_c**2))
+
+
+def axle_inputs(realization: AlignmentRealization, speed_in_s: float, delays, times, lead_ft: float = 0.0):
+    """The alignment and its rate seen by each axle at ``times`` [s]: u_i(t) = y(v t - v tau_i + lead).
+
+    All axles read the one realization; axle i is v tau_i feet behind the first.  Returns (u, udot), each of shape
+    (len(times), n_axles), in in and in/s.
+    """
+    v = speed_in_s / 12.0
+    t = np.asarray(times, dtype=float)[:, None]
+    x = lead_ft + v * (t - np.asarray(delays, dtype=float)[None, :])
+    y, slope = realization.at(x)
+    return y, v * slope
