@@ -135,6 +135,44 @@ class GeneratedModel:
                                                     ["p"], ["Zx", "Zu"])
         return self._functions["z_maps"]
 
+    def compiled_rhs(self):
+        """``rhs`` compiled to C (CasADi code generation + the system C compiler), cached outside the package.
+
+        The shared library is build output: it lives in ``$RAILGEN_CACHE`` (default ``~/.cache/railgen``) under the
+        model's key and the CasADi version, is never committed, and is rebuilt when either changes.  Without a C
+        compiler this returns the interpreted ``rhs``.
+        """
+        if "rhs_c" in self._functions:
+            return self._functions["rhs_c"]
+        import os
+        import shutil
+        import subprocess
+        ca = _casadi()
+        cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+        if cc is None:
+            self._functions["rhs_c"] = self.rhs
+            return self.rhs
+        root = Path(os.environ.get("RAILGEN_CACHE", Path.home() / ".cache" / "railgen"))
+        folder = root / f"{self.name}-{self.manifest['key'][:16]}-casadi{ca.__version__}"
+        lib = folder / "rhs.so"
+        if not lib.exists():
+            folder.mkdir(parents=True, exist_ok=True)
+            src = folder / "rhs.c"
+            gen = ca.CodeGenerator(str(src.name), {"with_header": False})
+            gen.add(self.rhs)
+            cwd = os.getcwd()
+            try:
+                os.chdir(folder)
+                gen.generate()
+            finally:
+                os.chdir(cwd)
+            tmp = folder / f"rhs.{os.getpid()}.so"
+            subprocess.run([cc, "-O2", "-fPIC", "-shared", str(src), "-o", str(tmp)], check=True,
+                           capture_output=True)
+            tmp.replace(lib)
+        self._functions["rhs_c"] = ca.external("rhs", str(lib))
+        return self._functions["rhs_c"]
+
     def rhs_jacobian(self):
         """``rhs_jac(x, u, p, V, geometry) -> (A, B)``: d xdot/dx and d xdot/du by CasADi AD of ``rhs``."""
         if "rhs_jac" not in self._functions:

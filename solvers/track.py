@@ -128,7 +128,7 @@ def synthesize_alignment(length_ft: float, dx_ft: float, cls: TrackClass, seed: 
     (Van Loan: transition matrix and the covariance of the integrated noise over one step), and started from its
     stationary covariance, so there is no transient to discard.
     """
-    from scipy import linalg
+    from scipy import linalg, signal
     if not (length_ft > 0 and dx_ft > 0):
         raise ValueError("the track length and step must be positive")
     A, q = _filter_matrices(cls)
@@ -141,12 +141,14 @@ def synthesize_alignment(length_ft: float, dx_ft: float, cls: TrackClass, seed: 
     P = linalg.solve_continuous_lyapunov(A, -Bq)
     rng = np.random.default_rng(seed)
     Lq, Lp = np.linalg.cholesky(Qd), np.linalg.cholesky(0.5 * (P + P.T))
-    s = np.empty((n, 2))
-    s[0] = Lp @ rng.standard_normal(2)                 # first the start, then the steps: a longer run extends it
-    noise = rng.standard_normal((n, 2)) @ Lq.T
-    for k in range(1, n):            # a 2-state recursion (vectorising it buys nothing measurable here)
-        s[k] = Phi @ s[k - 1] + noise[k]
-    return AlignmentRealization(dx_ft, s[:, 0], s[:, 1], seed, cls)
+    start = Lp @ rng.standard_normal(2)                # first the start, then the steps: a longer run extends it
+    w = rng.standard_normal((n, 2)) @ Lq.T
+    w[0] = start                                       # s_0 = start, s_k = Phi s_{k-1} + w_k
+    # the recursion as two-input linear filters: s = adj(I - Phi q^-1) w / det(I - Phi q^-1)
+    den = [1.0, -np.trace(Phi), np.linalg.det(Phi)]
+    y = signal.lfilter([1.0, -Phi[1, 1]], den, w[:, 0]) + signal.lfilter([0.0, Phi[0, 1]], den, w[:, 1])
+    slope = signal.lfilter([0.0, Phi[1, 0]], den, w[:, 0]) + signal.lfilter([1.0, -Phi[0, 0]], den, w[:, 1])
+    return AlignmentRealization(dx_ft, y, slope, seed, cls)
 
 
 def spatial_psd(Omega, cls: TrackClass):

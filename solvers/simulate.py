@@ -1,0 +1,204 @@
+"""Time-domain ("digital") simulation of a generated model on random alignment (Chapter 3).
+
+The nonlinear ``rhs`` is integrated by fixed-step fourth-order Runge-Kutta inside CasADi: one step is a CasADi
+Function and the whole run is its ``mapaccum`` (no Python call per step).  As in the thesis, the step is refined where
+it matters: when a wheelset's excursion exceeds the flange clearance the step is taken as two half steps
+(``if_else``, short-circuited).  The centreplate's Coulomb friction sticks as the thesis's digital program does: when
+the bolster's rate relative to the carbody changes sign in a step and the friction torque can hold the bolster (the
+bolster's acceleration without friction is below the friction's), the relative rate is set to zero (the bolster locks
+to the carbody until the spring torque exceeds the breakout).
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .track import MPH, axle_inputs, synthesize_alignment, track_class
+
+__all__ = ["Simulation", "simulate", "linear_geometry_table"]
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Time traces of a simulation.
+
+    Attributes
+    ----------
+    inputs : dict
+    t : numpy.ndarray
+        Times [s] of the saved samples.
+    states : numpy.ndarray
+        Shape (len(t), n_states), order of the model's manifest.
+    z : dict
+        Nonlinearity input name -> trace.
+    state_names : list of str
+    stuck_fraction : float
+        Share of the steps in which the centreplate was stuck.
+    """
+
+    inputs: dict
+    t: np.ndarray = field(repr=False)
+    states: np.ndarray = field(repr=False)
+    z: dict = field(repr=False)
+    state_names: list = field(default_factory=list)
+    stuck_fraction: float = 0.0
+
+    def to_dict(self) -> dict:
+        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z")}
+        return d
+
+
+def linear_geometry_table(model, lam: float, Delta: float, a1: float, r0: float | None = None,
+                          delta0: float | None = None) -> np.ndarray:
+    """Wheel/rail geometry of a linear profile (A.8.17) on the model's excursion grid: columns r_L, r_R, delta_L,
+    delta_R, phi."""
+    p = dict(zip(model.parameter_names, model.parameters()))
+    a = p["a"]
+    r0 = p["r0"] if r0 is None else r0
+    d0 = p.get("delta0_1", 0.0) if delta0 is None else delta0
+    g = model.geometry_grid()
+    return np.column_stack([r0 + lam * g, r0 - lam * g, d0 + Delta / a * g, d0 - Delta / a * g, a1 / a * g])
+
+
+def _indices(model):
+    names = model.states
+    n = len(model.coordinates)
+    lateral = [names.index(f"y_w{i}") for i in range(1, len(model.manifest["inputs"]) // 2 + 1)]
+    bolsters = []
+    for zname, info in model.manifest["nonlinear_elements"].items():
+        if info["kind"] == "coulomb":
+            t = zname.rsplit("_", 1)[1]
+            b = names.index(f"psi_b{t}_dot")
+            c = names.index("psi_c_dot") if "psi_c_dot" in names else None
+            bolsters.append((b, c, info["parameters"]["breakout"]))
+    return n, lateral, bolsters
+
+
+def _step_function(model, p, V, table, dt, flange):
+    import casadi as ca
+    n, lateral, bolsters = _indices(model)
+    m = len(model.manifest["inputs"]) // 2
+    rhs = model.compiled_rhs()
+    x = ca.MX.sym("x", 2 * n)
+    U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
+    P, G = ca.DM(p), ca.DM(table)
+
+    def f(xx, uu, pp=P):
+        return rhs(xx, uu, pp, V, G)
+
+    def rk4(x0, u0, um, u1, h):
+        k1 = f(x0, u0)
+        k2 = f(x0 + h / 2 * k1, um)
+        k3 = f(x0 + h / 2 * k2, um)
+        k4 = f(x0 + h * k3, u1)
+        return x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    one = rk4(x, U[:, 0], U[:, 2], U[:, 4], dt)
+    half = rk4(rk4(x, U[:, 0], U[:, 1], U[:, 2], dt / 2), U[:, 2], U[:, 3], U[:, 4], dt / 2)
+    excursion = ca.vertcat(*[x[lateral[i]] - U[i, 0] for i in range(m)])
+    on_flange = ca.mmax(ca.fabs(excursion)) > flange
+    x_next = ca.if_else(on_flange, half, one, True)
+    stuck = ca.MX(0)
+    for b, c, breakout in bolsters:
+        # the friction's share of the bolster's acceleration, T_cp / I_b: constant, measured once on the rhs
+        k = model.parameter_names.index(breakout)
+        probe = np.zeros(2 * n)
+        probe[b] = 1e-6
+        p0 = np.array(p, dtype=float)
+        p0[k] = 0.0
+        a_f = np.array(rhs(probe, np.zeros(2 * m), p, V, table)).ravel()[b]
+        a_0 = np.array(rhs(probe, np.zeros(2 * m), p0, V, table)).ravel()[b]
+        friction = abs(a_f - a_0)
+        rel0 = x[b] - (x[c] if c is not None else 0)
+        rel1 = x_next[b] - (x_next[c] if c is not None else 0)
+        locked = ca.MX(x_next)
+        locked[b] = x_next[c] if c is not None else 0
+        # with the relative rate zero the friction term vanishes: the rhs gives the bolster's acceleration without it
+        a_lock = f(locked, U[:, 4])
+        a_rel = a_lock[b] - (a_lock[c] if c is not None else 0)
+        hold = ca.if_else(rel0 * rel1 <= 0, ca.fabs(a_rel) <= friction, 0, True)
+        x_next = ca.if_else(hold, locked, x_next, True)
+        stuck = stuck + hold
+    return ca.Function("rk4_step", [x, U], [x_next, stuck], ["x", "u"], ["x_next", "stuck"])
+
+
+def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_s: float = 100.0, seed: int = 0,
+             dt: float = 0.002, flange_clearance: float = 0.35, save_every: int = 5, parameters=None,
+             x0=None) -> Simulation:
+    """Simulate the nonlinear model on a random alignment realization.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : numpy.ndarray
+        Wheel/rail table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
+    speed_mph, track, duration_s, seed : as named (the realization is reproducible by its seed).
+    dt : float
+        RK4 step [s]; halved while a wheelset is beyond ``flange_clearance`` [in].
+    save_every : int
+        Keep every n-th step.
+    parameters : dict, optional
+        Overrides of the model parameters.
+    x0 : array_like, optional
+        Initial state (default: at rest).
+
+    Returns
+    -------
+    Simulation
+
+    Raises
+    ------
+    ValueError
+        When the integration diverges, or an excursion leaves the geometry table.
+    """
+    import casadi as ca
+    if not speed_mph > 0 or not duration_s > 0 or not dt > 0:
+        raise ValueError("speed, duration and step must be positive")
+    geometry = np.asarray(geometry, dtype=float)
+    grid = model.geometry_grid()
+    if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
+        raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
+                         f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
+                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
+    cls = track if hasattr(track, "A_a") else track_class(track)
+    V = speed_mph * MPH
+    p = model.parameters(**(parameters or {}))
+    tau = np.array(model.delays(p, V)).ravel()
+    n_steps = int(round(duration_s / dt))
+    t = np.arange(n_steps + 1) * dt
+    lead = 50.0 + V / 12 * tau.max()
+    realization = synthesize_alignment(lead + V / 12 * (duration_s + dt) + 10.0, min(0.25, V / 12 * dt / 4), cls,
+                                       seed)
+    tq = np.arange(4 * n_steps + 1) * dt / 4
+    u, udot = axle_inputs(realization, V, tau, tq, lead_ft=lead)
+    Uall = np.hstack([u, udot]).T                                  # (2m, 4 N + 1)
+    m = len(tau)
+    Ustack = np.empty((2 * m * 5, n_steps))
+    for j in range(5):
+        Ustack[2 * m * j:2 * m * (j + 1)] = Uall[:, j:j + 4 * n_steps:4]
+    step = _step_function(model, p, V, geometry, dt, flange_clearance)
+    x_sym = ca.MX.sym("x", step.size1_in(0))
+    u_flat = ca.MX.sym("uf", 2 * m * 5)
+    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5))
+    flat = ca.Function("step_flat", [x_sym, u_flat], [xn, st])
+    sim = flat.mapaccum("simulate", n_steps, 1, {})
+    x_init = np.zeros(step.size1_in(0)) if x0 is None else np.asarray(x0, float)
+    X, S = sim(x_init, Ustack)
+    X = np.hstack([x_init[:, None], np.array(X)])
+    if not np.all(np.isfinite(X)):
+        bad = int(np.argmax(~np.all(np.isfinite(X), axis=0)))
+        raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s (step {dt} s): reduce --dt or check the "
+                         "model and geometry")
+    n_ws = m
+    lateral = [model.states.index(f"y_w{i}") for i in range(1, n_ws + 1)]
+    excursions = X[lateral, :] - Uall[:m, ::4]
+    if np.max(np.abs(excursions)) > max(abs(grid[0]), abs(grid[-1])):
+        raise ValueError(f"an excursion of {np.max(np.abs(excursions)):.3f} in left the geometry table "
+                         f"({grid[0]:g} to {grid[-1]:g} in)")
+    keep = slice(0, n_steps + 1, save_every)
+    Z = np.array(model.z.map(n_steps + 1)(X, Uall[:, ::4], p))
+    z = {name: Z[k, keep] for k, name in enumerate(model.nonlinearity_inputs)}
+    inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": cls.number, "duration_s": duration_s,
+              "seed": seed, "dt": dt, "flange_clearance": flange_clearance}
+    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))))
