@@ -186,8 +186,9 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     x_init = np.zeros(step.size1_in(0)) if x0 is None else np.asarray(x0, float)
     X, S = sim(x_init, Ustack)
     X = np.hstack([x_init[:, None], np.array(X)])
-    if not np.all(np.isfinite(X)):
-        bad = int(np.argmax(~np.all(np.isfinite(X), axis=0)))
+    blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
+    if np.any(blown):
+        bad = int(np.argmax(np.any(blown, axis=0)))
         raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s (step {dt} s): reduce --dt or check the "
                          "model and geometry")
     n_ws = m

@@ -1,0 +1,89 @@
+"""Time-domain simulation: a linear model's simulated rms agrees with its exact covariance; errors are named."""
+import tomllib
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from railgen.derivation.generate import generate
+from railgen.description import parse_description
+from railgen.models import load_model
+from railgen.solvers.covariance import stationary_covariance
+from railgen.solvers.simulate import linear_geometry_table, simulate
+from railgen.solvers.statistics import trace_statistics
+from railgen.solvers.track import MPH, track_class
+
+
+@pytest.fixture(scope="module")
+def linear_model(tmp_path_factory):
+    """The SDP40 half carbody at the linear_profile level with every suspension element linear."""
+    raw = tomllib.loads(resources.files("railgen").joinpath("data/sdp40.toml").read_text())
+    raw["parameters"].update({"Ccp": "2.0e6 lbf*in*s", "lambda": 0.1, "Delta": 2.5, "a1": 0.04})
+    for e in raw["elements"]:
+        if e["kind"] == "deadband_spring":
+            e["kind"] = "spring"
+            del e["clearance"]
+        elif e["kind"] == "hardening_spring":
+            e["kind"] = "spring"
+            del e["stiffness_outside"], e["linear_range"]
+        elif e["kind"] == "coulomb":
+            e["kind"] = "damper"
+            e["damping"] = "Ccp"
+            del e["breakout"]
+    raw["vehicle"]["name"] = "sdp40_linear"
+    (folder,) = generate(parse_description(raw, "test:linear"), ("half",), "linear_profile",
+                         tmp_path_factory.mktemp("models"))
+    return load_model(str(folder), check=False)
+
+
+def test_linear_model_rms_inside_the_90_percent_interval_of_the_exact_value(linear_model):
+    """Every nonlinearity input of the thesis model (excursions, primary strokes, bolster yaw rate), evaluated on the
+    simulated states, has its exact rms (Lyapunov with the shaping filter and Pade delays, on the same linear
+    equations) inside the simulation's 90 % interval (batch means).  Seed 0, the only one run."""
+    m = linear_model
+    speed = 60.0
+    V = speed * MPH
+    p = m.parameters()
+    table = linear_geometry_table(m, 0.1, 2.5, 0.04)
+    f = lambda x, u: np.array(m.rhs(x, u, p, V, table)).ravel()   # noqa: E731
+    h, n = 1e-6, 12
+    A = np.column_stack([(f(h * e, np.zeros(6)) - f(-h * e, np.zeros(6))) / (2 * h) for e in np.eye(24)])
+    B = np.column_stack([(f(np.zeros(24), h * e) - f(np.zeros(24), -h * e)) / (2 * h) for e in np.eye(6)])
+    K, C, B0, B1 = -A[n:, :n], -A[n:, n:], B[n:, :3], B[n:, 3:]
+    z_model = load_model("sdp40_half_thesis")
+    assert z_model.coordinates == m.coordinates
+    Zx, Zu = (v.full() for v in z_model.z_maps()(z_model.parameters()))
+    tau = np.array(m.delays(p, V)).ravel()
+    exact = np.sqrt(stationary_covariance(np.eye(n), C, K, B0, B1, tau, Zx, Zu, V, track_class(6)))
+    sim = simulate(m, table, speed, 6, 160.0, seed=0, save_every=1)
+    u = np.zeros((6, len(sim.t)))
+    # the inputs the simulation saw: recompute z from states and the excursions it reports
+    ex = np.array([sim.z[f"excursion_{i}"] for i in (1, 2, 3)])
+    u[:3] = sim.states[:, [0, 2, 4]].T - ex
+    Z = Zx @ sim.states.T + Zu @ u                         # the rate part of Zu is zero for these inputs
+    start = int(10.0 / sim.inputs["dt"])
+    for k, name in enumerate(z_model.nonlinearity_inputs):
+        st = trace_statistics(Z[k, start:], alpha=0.10)
+        assert st.rms_ci[0] <= exact[k] <= st.rms_ci[1], (name, exact[k], st.rms, st.rms_ci)
+
+
+def test_same_seed_same_traces_and_bad_input():
+    m = load_model("sdp40_half_thesis")
+    table = linear_geometry_table(m, 0.1, 2.5, 0.04)
+    a = simulate(m, table, 40, 6, 2.0, seed=3)
+    b = simulate(m, table, 40, 6, 2.0, seed=3)
+    assert np.array_equal(a.states, b.states)
+    with pytest.raises(ValueError, match="geometry table must be 201 x 5"):
+        simulate(m, table[:, :4], 40, 6, 1.0, seed=0)
+    with pytest.raises(ValueError, match="diverged"):
+        simulate(m, table, 40, 6, 1.0, seed=0, dt=0.05)
+    with pytest.raises(ValueError, match="unknown track class"):
+        simulate(m, table, 40, 9, 1.0, seed=0)
+
+
+def test_centreplate_locks_at_low_speed():
+    m = load_model("sdp40_half_thesis")
+    s = simulate(m, linear_geometry_table(m, 0.1, 2.5, 0.04), 40, 6, 5.0, seed=1)
+    assert s.stuck_fraction > 0.5
+    rate = s.states[:, m.states.index("psi_b1_dot")]
+    assert np.mean(rate == 0.0) > 0.5          # locked to the (non-yawing) half carbody most of the time
