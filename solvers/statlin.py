@@ -90,15 +90,48 @@ class StatlinResult:
     input_variance_outside_band: float = 0.0
     frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     psd: dict = field(default_factory=dict, repr=False)
+    transfer_functions: dict = field(default_factory=dict, repr=False)
+    eigenvalues: list = field(default_factory=list, repr=False)
     matrices: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self, spectra: bool = False) -> dict:
-        """JSON-ready dict (DESIGN.md fields); ``spectra`` adds frequencies and PSDs."""
-        d = {k: v for k, v in asdict(self).items() if k not in ("frequencies_hz", "psd", "matrices")}
+        """JSON-ready dict (DESIGN.md fields); ``spectra`` adds frequencies, PSDs, transfer functions (re, im) and
+        the eigenvalues (re, im)."""
+        heavy = ("frequencies_hz", "psd", "matrices", "transfer_functions", "eigenvalues")
+        d = {k: v for k, v in asdict(self).items() if k not in heavy}
         if spectra:
             d["frequencies_hz"] = self.frequencies_hz.tolist()
             d["psd"] = {k: np.asarray(v).tolist() for k, v in self.psd.items()}
+            d["transfer_functions"] = {k: [np.real(v).tolist(), np.imag(v).tolist()]
+                                       for k, v in self.transfer_functions.items()}
+            d["eigenvalues"] = [[float(np.real(e)), float(np.imag(e))] for e in self.eigenvalues]
         return d
+
+    def to_xarray(self):
+        """The spectra as an ``xarray.Dataset`` over frequency [Hz]: PSD per Hz and transfer function of each z."""
+        try:
+            import xarray as xr
+        except ImportError:
+            raise ImportError("to_xarray needs xarray: pip install xarray (or railgen[test])") from None
+        f = xr.DataArray(self.frequencies_hz, dims="frequency_hz")
+        data = {f"psd_{k}": ("frequency_hz", np.asarray(v)) for k, v in self.psd.items()}
+        data.update({f"H_{k}": ("frequency_hz", np.asarray(v)) for k, v in self.transfer_functions.items()})
+        return xr.Dataset(data, coords={"frequency_hz": f}, attrs={k: str(v) for k, v in self.inputs.items()})
+
+    def plot(self, names=None, ax=None):
+        """Log-log PSDs of the nonlinearity inputs (Figures 5.4-5.9 style); returns the matplotlib axes."""
+        import matplotlib
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 4))
+        for k in (names or [n for n in self.psd if n.startswith("excursion")]):
+            ax.loglog(self.frequencies_hz, self.psd[k], label=k)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("PSD [unit^2/Hz]")
+        ax.set_title(f"{self.inputs.get('model', '')} {self.inputs.get('speed_mph', '')} mph, {self.inputs.get('pdf')}")
+        ax.legend()
+        return ax
 
 
 class EquivalentLinearization:
@@ -148,7 +181,9 @@ class EquivalentLinearization:
         return np.trapezoid(y, self.omega, axis=0)
 
     def sigma_of(self, gains):
-        _, Hz, _ = self.response(gains)
+        """rms of the nonlinearity inputs of the equivalent system at these gains (the last response is kept)."""
+        Y, Hz, mats = self.response(gains)
+        self._last_response = (gains, Y, Hz, mats)
         return np.sqrt(self._integrate(np.abs(Hz) ** 2))
 
     # --- iteration ----------------------------------------------------------------------------------------------
@@ -244,11 +279,17 @@ class EquivalentLinearization:
     def _result(self, sigma, converged, iterations, history, message) -> StatlinResult:
         self._last_sigma = sigma
         inputs = self.case()
-        try:
-            gains = self.gains(sigma)
-        except ValueError as exc:
-            return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
-        Y, Hz, mats = self.response(gains)
+        last = self.__dict__.get("_last_response")
+        if converged and last is not None:
+            # converged: report the equivalent system of the last evaluation, whose rms values are within tol of
+            # their own inputs (no extra solve)
+            gains, Y, Hz, mats = last
+        else:
+            try:
+                gains = self.gains(sigma)
+            except ValueError as exc:
+                return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
+            Y, Hz, mats = self.response(gains)
         M, C, K = mats[:3]
         mds = modes(M, C, K, self.coordinate_names)
         ld = least_damped_mode(mds)
@@ -283,7 +324,9 @@ class EquivalentLinearization:
             rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
             acceleration_rms_g=acc, gains=dict(zip(self.gain_names, map(float, gains))), least_damped=ld,
             residual_history=history, quadrature_error=err, input_variance_outside_band=self.input_variance_outside_band(),
-            frequencies_hz=self.f_hz, psd=psd, matrices={"M": M, "C": C, "K": K})
+            frequencies_hz=self.f_hz, psd=psd,
+            transfer_functions={nm: Hz[:, k] for k, nm in enumerate(self.z_names)},
+            eigenvalues=list(mds["eigenvalues"]), matrices={"M": M, "C": C, "K": K})
 
 
 

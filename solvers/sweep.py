@@ -48,6 +48,34 @@ class StabilitySweep:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def to_xarray(self):
+        """Least damped mode against speed as an ``xarray.Dataset``."""
+        try:
+            import xarray as xr
+        except ImportError:
+            raise ImportError("to_xarray needs xarray: pip install xarray (or railgen[test])") from None
+        col = lambda k: ("speed_mph", np.array([np.nan if r[k] is None else r[k] for r in self.least_damped]))  # noqa
+        return xr.Dataset({k: col(k) for k in ("real", "imag", "damping_ratio", "frequency_hz")},
+                          coords={"speed_mph": np.array(self.speeds_mph)},
+                          attrs={"critical_speed_mph": self.critical_speed_mph if self.critical_speed_mph else -1})
+
+    def plot(self, ax=None):
+        """Damping ratio of the least damped mode against speed, with the critical speed marked."""
+        import matplotlib
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 4))
+        z = [np.nan if r["damping_ratio"] is None else r["damping_ratio"] for r in self.least_damped]
+        ax.plot(self.speeds_mph, z, "o-")
+        ax.axhline(0.0, color="k", lw=0.5)
+        if self.critical_speed_mph:
+            ax.axvline(self.critical_speed_mph, color="r", ls="--", label=f"critical {self.critical_speed_mph:.1f} mph")
+            ax.legend()
+        ax.set_xlabel("speed [mph]")
+        ax.set_ylabel("damping ratio of the least damped mode")
+        return ax
+
 
 def _analyse(model, speed, gains_mode, options, fixed_gains, sigma0=None):
     sl = StatisticalLinearization(model, speed_mph=speed, **options)

@@ -168,3 +168,21 @@ def test_stability_finds_a_critical_speed_with_trapezoidal_densities(profile, ca
                  "--thesis-grid", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["critical_speed_mph"] is not None and 30 < out["critical_speed_mph"] < 150
+
+
+def test_result_objects_have_grids_plots_and_spectra(tmp_path):
+    res = statlin(MODEL, speed_mph=40, grid="thesis")
+    ds = res.to_xarray()
+    assert ds["psd_excursion_1"].shape == (50,) and float(ds.frequency_hz[0]) == pytest.approx(0.4)
+    # the PSD integrates back to the variance, and |H|^2 S is the PSD
+    var = np.trapezoid(res.psd["excursion_1"], res.frequencies_hz)
+    assert var == pytest.approx(res.rms["excursion_1"] ** 2, rel=1e-9)
+    d = res.to_dict(spectra=True)
+    assert len(d["eigenvalues"]) == 24 and len(d["transfer_functions"]["excursion_1"][0]) == 50
+    ax = res.plot()
+    ax.figure.savefig(tmp_path / "psd.png")
+    assert (tmp_path / "psd.png").stat().st_size > 1000
+    from railgen.solvers.sweep import stability_sweep
+    sw = stability_sweep(MODEL, [40, 50, 60, 70, 80], grid="thesis")
+    assert sw.to_xarray()["damping_ratio"].shape == (5,)
+    sw.plot().figure.savefig(tmp_path / "sweep.png")
