@@ -226,6 +226,55 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .solvers.simulate import geometry_from_spec, simulate
+    from .solvers.statistics import psd, trace_statistics
+
+    model = _model_for(args.vehicle)
+    try:
+        table, profile = geometry_from_spec(model, args.profile)
+        sim = simulate(model, table, args.speed_mph, args.track_class, args.duration, args.seed, dt=args.dt,
+                       save_every=1)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    dt = sim.inputs["dt"]
+    start = int(round(args.transient / dt))
+    if start >= len(sim.t) - 100:
+        raise CLIError(f"--transient {args.transient} s leaves no data of a {args.duration} s run")
+    stats_ = {k: trace_statistics(v[start:]) for k, v in sim.z.items()}
+    out = {"inputs": {**sim.inputs, "vehicle": args.vehicle, "profile": profile, "transient_s": args.transient},
+           "converged": True, "rms": {k: s_.rms for k, s_ in stats_.items()},
+           "rms_ci90": {k: list(s_.rms_ci) for k, s_ in stats_.items()},
+           "mean": {k: s_.mean for k, s_ in stats_.items()},
+           "mean_ci90": {k: list(s_.mean_ci) for k, s_ in stats_.items()},
+           "peak": {k: s_.peak for k, s_ in stats_.items()},
+           "stationary": {k: s_.stationary for k, s_ in stats_.items()},
+           "centreplate_stuck_fraction": sim.stuck_fraction}
+    if args.save:
+        from pathlib import Path
+        folder = Path(args.save)
+        folder.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(folder / "traces.npz", t=sim.t, states=sim.states, state_names=np.array(sim.state_names),
+                            **{f"z_{k}": v for k, v in sim.z.items()})
+        spectra = {}
+        for k, v in sim.z.items():
+            f, S, lo, hi = psd(v[start:], 1.0 / dt)
+            spectra[k] = {"frequency_hz": f.tolist(), "psd": S.tolist(), "lower90": lo.tolist(), "upper90": hi.tolist()}
+        (folder / "spectra.json").write_text(json.dumps(spectra))
+        (folder / "summary.json").write_text(json.dumps(_json_safe(out), indent=2))
+        out["saved"] = str(folder)
+    if args.json:
+        print(json.dumps(_json_safe(out), indent=2))
+    else:
+        print(f"{model.name}: {profile}, class {args.track_class}, {args.speed_mph} mph, {args.duration} s, seed "
+              f"{args.seed}")
+        for k, s_ in stats_.items():
+            print(f"  {k:22s} rms {s_.rms:.5g}  90% [{s_.rms_ci[0]:.5g}, {s_.rms_ci[1]:.5g}]  peak {s_.peak:.4g}")
+    return 0
+
+
 def _cmd_verify(args: argparse.Namespace) -> int:
     from .solvers.oscillators import verify_cases
 
@@ -243,11 +292,11 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    r = run_benchmarks()
+    r = run_benchmarks(repeat=1, simulation_budget_s=2.0) if args.quick else run_benchmarks()
     if args.json:
         print(json.dumps(_json_safe(r), indent=2))
     else:
-        for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s"):
+        for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s", "simulate_half_100s_s"):
             print(f"{key:22s} {r[key] * 1e3:9.2f} ms   baseline {r['baseline_' + key] * 1e3:9.1f} ms   "
                   f"ratio {r['ratio_' + key]:5.1f}x")
     return 0
@@ -309,12 +358,29 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--speeds-mph", default="30:130:5", help="START:STOP:STEP (default 30:130:5)")
     sb.set_defaults(func=_cmd_stability)
 
+    si = sub.add_parser("simulate", help="time-domain simulation of a generated model on random alignment",
+                        description="RK4 integration of the nonlinear model (Chapter 3), statistics with 90% "
+                        "confidence intervals; --save writes the traces and spectra.")
+    si.add_argument("--vehicle", default="half", help="half (default) or full")
+    si.add_argument("--profile", default="conical:0.05", help="conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table "
+                    "(dy, r_L, r_R, delta_L, delta_R, phi)")
+    si.add_argument("--speed-mph", type=float, required=True)
+    si.add_argument("--track-class", type=int, default=6)
+    si.add_argument("--duration", type=float, default=100.0, help="seconds (default 100)")
+    si.add_argument("--seed", type=int, default=0)
+    si.add_argument("--dt", type=float, default=0.002, help="RK4 step [s], halved on the flange (default 0.002)")
+    si.add_argument("--transient", type=float, default=5.0, help="seconds dropped before the statistics")
+    si.add_argument("--save", help="folder for traces.npz, spectra.json, summary.json")
+    si.add_argument("--json", action="store_true")
+    si.set_defaults(func=_cmd_simulate)
+
     ve = sub.add_parser("verify", help="built-in validation cases of the SL solver (Duffing, clearance spring)")
     ve.add_argument("--json", action="store_true")
     ve.set_defaults(func=_cmd_verify)
 
     be = sub.add_parser("bench", help="benchmarks, each against its straightforward baseline in the same run")
     be.add_argument("--json", action="store_true")
+    be.add_argument("--quick", action="store_true", help="one repeat and a 2 s budget for the slow baseline")
     be.set_defaults(func=_cmd_bench)
 
     lv = sub.add_parser("levels", help="list the simplification levels")

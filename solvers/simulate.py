@@ -16,7 +16,7 @@ import numpy as np
 
 from .track import MPH, axle_inputs, synthesize_alignment, track_class
 
-__all__ = ["Simulation", "simulate", "linear_geometry_table"]
+__all__ = ["Simulation", "simulate", "linear_geometry_table", "geometry_from_spec"]
 
 
 @dataclass(frozen=True)
@@ -203,3 +203,44 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": cls.number, "duration_s": duration_s,
               "seed": seed, "dt": dt, "flange_clearance": flange_clearance}
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))))
+
+
+def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
+    """A geometry table from a command-line specification.
+
+    ``conical:LAMBDA`` (A.8.20: linear radii, equal contact angles, roll a1 = lambda), ``linear:LAMBDA,DELTA,A1``
+    (A.8.17), or a CSV file with columns dy [in], r_L, r_R [in], delta_L, delta_R, phi [rad] on any increasing grid
+    (interpolated to the model's grid; it must cover it).  The Appendix D profiles (``heumann``, ``new_aar``) need
+    the recovered geometries, which are not part of railgen yet: asking for them is an error that says so.
+    """
+    if spec in ("heumann", "new_aar"):
+        raise ValueError(f"profile {spec!r}: the wheel/rail geometry recovered from Appendix D is not available yet "
+                         "(only its describing-function tables are); use conical:LAMBDA, linear:LAMBDA,DELTA,A1 "
+                         "or a geometry CSV file")
+    if spec.startswith("conical:"):
+        lam = float(spec.split(":", 1)[1])
+        return linear_geometry_table(model, lam, 0.0, lam), spec
+    if spec.startswith("linear:"):
+        try:
+            lam, Delta, a1 = (float(v) for v in spec.split(":", 1)[1].split(","))
+        except ValueError:
+            raise ValueError(f"profile {spec!r}: expected linear:LAMBDA,DELTA,A1") from None
+        return linear_geometry_table(model, lam, Delta, a1), spec
+    from pathlib import Path
+    path = Path(spec)
+    if not path.exists():
+        raise ValueError(f"unknown profile {spec!r}: not heumann/new_aar, conical:..., linear:... or a file")
+    try:
+        data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+    except ValueError as exc:
+        raise ValueError(f"{path}: not a numeric CSV geometry table ({exc})") from None
+    if data.shape[1] != 6:
+        raise ValueError(f"{path}: expected 6 columns dy, r_L, r_R, delta_L, delta_R, phi; got {data.shape[1]}")
+    dy = data[:, 0]
+    if np.any(np.diff(dy) <= 0):
+        raise ValueError(f"{path}: the excursion column is not strictly increasing")
+    grid = model.geometry_grid()
+    if dy[0] > grid[0] or dy[-1] < grid[-1]:
+        raise ValueError(f"{path}: the table covers {dy[0]:g} to {dy[-1]:g} in; the model needs {grid[0]:g} to "
+                         f"{grid[-1]:g} in")
+    return np.column_stack([np.interp(grid, dy, data[:, k]) for k in range(1, 6)]), str(path)
