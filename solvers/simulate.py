@@ -168,7 +168,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     n_steps = int(round(duration_s / dt))
     t = np.arange(n_steps + 1) * dt
     lead = 50.0 + V / 12 * tau.max()
-    realization = synthesize_alignment(lead + V / 12 * (duration_s + dt) + 10.0, min(0.25, V / 12 * dt / 4), cls,
+    # the realization depends on the seed only (not on the step): 0.25 ft samples, read by linear interpolation
+    realization = synthesize_alignment(lead + V / 12 * (duration_s + dt) + 10.0, 0.25, cls,
                                        seed)
     tq = np.arange(4 * n_steps + 1) * dt / 4
     u, udot = axle_inputs(realization, V, tau, tq, lead_ft=lead)

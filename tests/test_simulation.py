@@ -39,7 +39,9 @@ def linear_model(tmp_path_factory):
 def test_linear_model_rms_inside_the_90_percent_interval_of_the_exact_value(linear_model):
     """Every nonlinearity input of the thesis model (excursions, primary strokes, bolster yaw rate), evaluated on the
     simulated states, has its exact rms (Lyapunov with the shaping filter and Pade delays, on the same linear
-    equations) inside the simulation's 90 % interval (batch means).  Seed 0, the only one run."""
+    equations) inside the simulation's confidence interval (batch means).  The ten intervals hold together with 90 %
+    confidence (Bonferroni: 99 % each), so a correct simulation fails this test at most one time in ten; seed 0 is
+    the only one run."""
     m = linear_model
     speed = 60.0
     V = speed * MPH
@@ -55,7 +57,7 @@ def test_linear_model_rms_inside_the_90_percent_interval_of_the_exact_value(line
     Zx, Zu = (v.full() for v in z_model.z_maps()(z_model.parameters()))
     tau = np.array(m.delays(p, V)).ravel()
     exact = np.sqrt(stationary_covariance(np.eye(n), C, K, B0, B1, tau, Zx, Zu, V, track_class(6)))
-    sim = simulate(m, table, speed, 6, 160.0, seed=0, save_every=1)
+    sim = simulate(m, table, speed, 6, 300.0, seed=0, save_every=1)
     u = np.zeros((6, len(sim.t)))
     # the inputs the simulation saw: recompute z from states and the excursions it reports
     ex = np.array([sim.z[f"excursion_{i}"] for i in (1, 2, 3)])
@@ -63,7 +65,7 @@ def test_linear_model_rms_inside_the_90_percent_interval_of_the_exact_value(line
     Z = Zx @ sim.states.T + Zu @ u                         # the rate part of Zu is zero for these inputs
     start = int(10.0 / sim.inputs["dt"])
     for k, name in enumerate(z_model.nonlinearity_inputs):
-        st = trace_statistics(Z[k, start:], alpha=0.10)
+        st = trace_statistics(Z[k, start:], alpha=0.01)
         assert st.rms_ci[0] <= exact[k] <= st.rms_ci[1], (name, exact[k], st.rms, st.rms_ci)
 
 
