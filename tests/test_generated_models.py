@@ -69,29 +69,13 @@ def test_rhs_jacobian_at_rest_is_the_equivalent_linear_system(variant):
     assert np.allclose(B, B_lin, rtol=1e-9, atol=1e-9 * np.abs(B_lin).max())
 
 
-def test_linear_suspension_description_gives_the_same_jacobian(tmp_path):
+def test_linear_suspension_description_gives_the_same_jacobian(tmp_path, linear_suspension_raw):
     """A description with every nonlinear element replaced by its linear counterpart (a change of `kind` only):
     its nonlinear rhs linearised at rest equals its eqlin, which has no suspension gains left."""
     from railgen.description import default_description, parse_description
     from railgen.derivation.generate import generate
-    import tomllib
-    from importlib import resources
 
-    raw = tomllib.loads(resources.files("railgen").joinpath("data/sdp40.toml").read_text())
-    raw["parameters"]["Ccp"] = "2.0e6 lbf*in*s"
-    for e in raw["elements"]:
-        if e["kind"] == "deadband_spring":
-            e["kind"] = "spring"
-            del e["clearance"]
-        elif e["kind"] == "hardening_spring":
-            e["kind"] = "spring"
-            del e["stiffness_outside"], e["linear_range"]
-        elif e["kind"] == "coulomb":
-            e["kind"] = "damper"
-            e["damping"] = "Ccp"
-            del e["breakout"]
-    raw["vehicle"]["name"] = "sdp40_linear"
-    desc = parse_description(raw, "test:linear-suspension")
+    desc = parse_description(linear_suspension_raw(), "test:linear-suspension")
     assert default_description().text_hash != desc.text_hash
     (folder,) = generate(desc, ("half",), "thesis", tmp_path)
     model = load_model(str(folder), check=False)

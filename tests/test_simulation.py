@@ -1,7 +1,4 @@
 """Time-domain simulation: a linear model's simulated rms agrees with its exact covariance; errors are named."""
-import tomllib
-from importlib import resources
-
 import numpy as np
 import pytest
 
@@ -14,25 +11,11 @@ from railgen.solvers.statistics import trace_statistics
 from railgen.solvers.track import MPH, track_class
 
 
-@pytest.fixture(scope="module")
-def linear_model(tmp_path_factory):
+@pytest.fixture
+def linear_model(tmp_path, linear_suspension_raw):
     """The SDP40 half carbody at the linear_profile level with every suspension element linear."""
-    raw = tomllib.loads(resources.files("railgen").joinpath("data/sdp40.toml").read_text())
-    raw["parameters"].update({"Ccp": "2.0e6 lbf*in*s", "lambda": 0.1, "Delta": 2.5, "a1": 0.04})
-    for e in raw["elements"]:
-        if e["kind"] == "deadband_spring":
-            e["kind"] = "spring"
-            del e["clearance"]
-        elif e["kind"] == "hardening_spring":
-            e["kind"] = "spring"
-            del e["stiffness_outside"], e["linear_range"]
-        elif e["kind"] == "coulomb":
-            e["kind"] = "damper"
-            e["damping"] = "Ccp"
-            del e["breakout"]
-    raw["vehicle"]["name"] = "sdp40_linear"
-    (folder,) = generate(parse_description(raw, "test:linear"), ("half",), "linear_profile",
-                         tmp_path_factory.mktemp("models"))
+    raw = linear_suspension_raw({"lambda": 0.1, "Delta": 2.5, "a1": 0.04})
+    (folder,) = generate(parse_description(raw, "test:linear"), ("half",), "linear_profile", tmp_path)
     return load_model(str(folder), check=False)
 
 
