@@ -258,7 +258,7 @@ class EquivalentLinearization:
         return bool(np.max(modes(M, C, K)["eigenvalues"].real) < 0)
 
     @staticmethod
-    def _anderson_step(sigma, computed, xs, fs, history, memory=5, beta=0.5):
+    def _anderson_step(sigma, computed, xs, fs, history, memory=3, beta=0.5):
         """Anderson acceleration (type II, mixing beta) of x -> log sigma_c(exp x), restarted when it stalls."""
         x, f = np.log(sigma), np.log(computed) - np.log(sigma)
         if len(history) > 1 and history[-1] > 2.0 * min(history[:-1]):

@@ -153,7 +153,7 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
                 m_, ok, _ = _analyse(model, v, gains, options, fixed_gains, start)
                 return least_damped_mode(m_)["real"] if (ok and m_ is not None) else 1.0
 
-            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=1e-2))
+            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=0.05))   # the SL fold is not sharper
             break
     inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
     return StabilitySweep(inputs, speeds, rows, crit, changes)
