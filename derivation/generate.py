@@ -33,7 +33,7 @@ __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETR
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays")
+FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays", "geometry_functions")
 
 
 def _sx(symbols) -> tuple[ca.SX, dict]:
@@ -108,7 +108,30 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
                                      ["M", "C", "K", "B0", "B1"])
     tau = to_casadi(list(model.delays), mapping, cache)
     funcs["delays"] = ca.Function("delays", [p, V], [tau], ["p", "V"], ["tau"])
+    funcs["geometry_functions"] = _geometry_functions(model)
     return funcs
+
+
+#: outputs of ``geometry_functions``: the odd geometric nonlinearities of the thesis level (4.37)-(4.41) and the even
+#: ones of A.8.7, A.8.10, A.8.11, from the derived definitions
+GEOMETRY_FUNCTION_NAMES = ("half_radius_difference", "phi", "Delta_L", "Delta_1", "Delta_2", "Delta_psi",
+                           "Delta_3", "Delta_4")
+
+
+def _geometry_functions(model: VehicleModel) -> ca.Function:
+    """``geometry_functions(g, a) -> values``: for a table row g = (r_L, r_R, delta_L, delta_R, phi) and the half
+    gauge a, the functions the describing gains (4.47)-(4.51) integrate; vectorise it with ``map``."""
+    from . import symbols as S
+    from .levels import named_definitions
+    defs = named_definitions()
+    exprs = [(S.r_L - S.r_R) / 2, S.phi] + [defs[f] for f in (S.Delta_L, S.Delta_1, S.Delta_2, S.Delta_psi,
+                                                             S.Delta_3, S.Delta_4)]
+    g = ca.SX.sym("g", len(GEOMETRY_COLUMNS))
+    a = ca.SX.sym("a")
+    prim = {S.r_L: g[0], S.r_R: g[1], S.delta_L: g[2], S.delta_R: g[3], S.phi: g[4], S.a: a}
+    dummies = {f: sp.Symbol(f"_g{k}") for k, f in enumerate(prim)}
+    out = to_casadi([e.xreplace(dummies) for e in exprs], {dummies[f]: v for f, v in prim.items()})
+    return ca.Function("geometry_functions", [g, a], [out], ["geometry_row", "a"], ["values"])
 
 
 def _versions() -> dict:
@@ -153,6 +176,7 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "nonlinearity_inputs": list(model.nonlinearity_inputs),
         "nonlinear_elements": model.nonlinear_elements,
         "geometry_columns": list(GEOMETRY_COLUMNS),
+        "geometry_functions": list(GEOMETRY_FUNCTION_NAMES),
         "geometry_grid": {"start": float(GEOMETRY_GRID[0]), "stop": float(GEOMETRY_GRID[-1]),
                           "n": int(len(GEOMETRY_GRID))},
         "units": "lb, in, s, rad",

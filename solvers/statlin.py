@@ -353,10 +353,13 @@ class StatisticalLinearization(EquivalentLinearization):
         Bolster yaw-rate rms below which the Coulomb gain is held (lock-up, Section 4.4) [rad/s].
     parameters : dict, optional
         Overrides of the model's parameters by name.
+    geometry : numpy.ndarray, optional
+        A wheel/rail geometry table on the model's grid; its describing-function tables
+        (:func:`railgen.solvers.geometry_gains.describing_table`) replace the Appendix D ones.
     """
 
     def __init__(self, model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis",
-                 scheme="anderson", sigma_low=1e-3, parameters=None, tol=1e-4, max_iterations=60):
+                 scheme="anderson", sigma_low=1e-3, parameters=None, tol=1e-4, max_iterations=60, geometry=None):
         if "eqlin" not in model.manifest["functions"]:
             raise ValueError(f"model {model.name} has no equivalent-linear form (level {model.manifest['level']}); "
                              "statistical linearization needs the thesis level")
@@ -367,8 +370,16 @@ class StatisticalLinearization(EquivalentLinearization):
         if scheme not in ("thesis", "anderson"):
             raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: thesis, anderson")
         self.model, self.profile, self.pdf = model, profile, pdf
-        self.table = geometry_gains(profile, "gaussian" if pdf == "gaussian" else "trapezoidal")
-        self.table_gaussian = geometry_gains(profile, "gaussian")
+        if geometry is None:
+            self.table = geometry_gains(profile, "gaussian" if pdf == "gaussian" else "trapezoidal")
+            self.table_gaussian = geometry_gains(profile, "gaussian")
+        else:                           # describing-function tables of the user's geometry (4.47)-(4.51)
+            from .geometry_gains import describing_table
+            self.profile = profile = "custom geometry"
+            clearance = self._axle_clearance(model)
+            self.table_gaussian = describing_table(model, geometry, "gaussian", profile=profile)
+            self.table = self.table_gaussian if pdf == "gaussian" else \
+                describing_table(model, geometry, "trapezoidal", clearance=clearance, profile=profile)
         self.track = track_class if hasattr(track_class, "A_a") else globals()["track_class"](track_class)
         self.speed_mph, self.V = float(speed_mph), float(speed_mph) * MPH
         self.scheme, self.sigma_low, self.tol, self.max_iterations = scheme, sigma_low, tol, max_iterations
@@ -476,6 +487,15 @@ class StatisticalLinearization(EquivalentLinearization):
             raise ValueError(f"yaw stroke rms {sigma:.3g} rad outside the trapezoidal gain table of the hardening "
                              f"spring ({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})")
         return float(np.interp(ls, lg, vals))
+
+    @staticmethod
+    def _axle_clearance(model):
+        """The first wheelset's primary lateral clearance: the trapezoid's fixed parameter for excursions."""
+        P = dict(zip(model.parameter_names, model.parameters()))
+        for info in model.manifest["nonlinear_elements"].values():
+            if info["kind"] == "deadband_spring":
+                return P[info["parameters"]["clearance"]]
+        return None
 
     # --- the vehicle's side of the iteration -------------------------------------------------------------------
     def matrices(self, gains):

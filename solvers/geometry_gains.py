@@ -1,0 +1,77 @@
+"""Describing-function tables of the wheel/rail geometry from any geometry table and any density (4.47)-(4.51).
+
+For a geometry table (r_L, r_R, delta_L, delta_R, phi against the excursion) the generated model's
+``geometry_functions`` give the odd nonlinearities of the thesis level, (r_L - r_R)/2, phi, Delta_L, Delta_1,
+Delta_2, and the five gains are
+
+    lambda = E[x (r_L - r_R)/2] / sigma^2,  k_phi = a E[x phi] / sigma^2,  k_g = a E[x Delta_L] / sigma^2,
+    k_Delta1 = a E[x Delta_1] / sigma^2,  k_Delta2 = a E[x Delta_2] / sigma^2,
+
+integrated over the table with the density of the excursion.  The result is a
+:class:`railgen.solvers.wheel_rail_gains.GeometryGainTable`, so the SL uses it as it uses the Appendix D tables.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import integrate
+
+from .describing import GAUSSIAN, Density, trapezoidal_density
+from .wheel_rail_gains import GAIN_COLUMNS, GeometryGainTable
+
+__all__ = ["describing_table", "geometry_function_values"]
+
+
+def geometry_function_values(model, geometry) -> dict:
+    """Values of the model's ``geometry_functions`` on every row of a geometry table: name -> array."""
+    f = model.function("geometry_functions")
+    p = dict(zip(model.parameter_names, model.parameters()))
+    vals = np.array(f.map(geometry.shape[0])(np.asarray(geometry, float).T, p["a"]))
+    return dict(zip(model.manifest["geometry_functions"], vals))
+
+
+def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, clearance: float | None = None,
+                     profile: str = "custom", tail: float = 0.02) -> GeometryGainTable:
+    """The five geometry gains against sigma for a geometry table and a density.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : numpy.ndarray
+        The table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
+    pdf : {"gaussian", "trapezoidal"}
+        ``trapezoidal`` uses the fixed parameter ``clearance`` (the axle clearance, Section 5.3).
+    sigmas : array_like, optional
+        rms excursions of the table rows (default 0.005-0.40 in by 0.005).
+    tail : float
+        Largest density mass allowed beyond the table's range (default 2 %, sigma = 0.40 in on a +-1 in table);
+        more is an error (the table is too short).  The gain is a ratio of two integrals over the table, so the
+        truncation largely cancels.
+
+    Returns
+    -------
+    GeometryGainTable
+    """
+    x = model.geometry_grid()
+    vals = geometry_function_values(model, geometry)
+    a = dict(zip(model.parameter_names, model.parameters()))["a"]
+    if pdf == "gaussian":
+        dens: Density = GAUSSIAN
+    elif pdf == "trapezoidal":
+        if clearance is None:
+            raise ValueError("the trapezoidal density needs its fixed parameter: the axle clearance")
+        dens = trapezoidal_density(clearance)
+    else:
+        raise ValueError(f"unknown density {pdf!r} for geometry gains; known: gaussian, trapezoidal")
+    sigmas = np.arange(0.005, 0.4001, 0.005) if sigmas is None else np.asarray(sigmas, float)
+    funcs = {"lambda": vals["half_radius_difference"], "k_phi": a * vals["phi"], "k_g": a * vals["Delta_L"],
+             "k_delta1": a * vals["Delta_1"], "k_delta2": a * vals["Delta_2"]}
+    rows = []
+    for s in sigmas:
+        w = dens.pdf(x, s)
+        mass = integrate.trapezoid(w, x)
+        if 1.0 - mass > tail:
+            raise ValueError(f"sigma = {s:g} in: {1 - mass:.2g} of the excursion density lies beyond the geometry "
+                             f"table ({x[0]:g} to {x[-1]:g} in); extend the table or stop at a smaller sigma")
+        den = integrate.trapezoid(x * x * w, x)
+        rows.append([integrate.trapezoid(x * funcs[c] * w, x) / den for c in GAIN_COLUMNS])
+    return GeometryGainTable(profile, pdf, sigmas, np.array(rows))
