@@ -167,19 +167,25 @@ def _sl_options(args) -> dict:
             "grid": "thesis" if args.thesis_grid else "dense", "scheme": args.scheme}
 
 
-def _cmd_statlin(args: argparse.Namespace) -> int:
-    from .solvers.statlin import statlin
-
+def _run_case(args, solve):
+    """Run an analysis on the chosen model; a ValueError is a user error.  Returns (model, result, dict)."""
     model = _model_for(args.vehicle)
     try:
-        res = statlin(model, speed_mph=args.speed_mph, **_sl_options(args))
+        result = solve(model)
     except ValueError as exc:
         raise CLIError(str(exc)) from None
-    out = res.to_dict()
+    out = result.to_dict()
     out["inputs"]["vehicle"] = args.vehicle
     if args.json:
         print(json.dumps(_json_safe(out), indent=2))
-    else:
+    return model, result, out
+
+
+def _cmd_statlin(args: argparse.Namespace) -> int:
+    from .solvers.statlin import statlin
+
+    model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, **_sl_options(args)))
+    if not args.json:
         print(f"{model.name}: {args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
               f"{res.message} after {res.iterations} iterations")
         for k, v in res.rms.items():
@@ -207,17 +213,9 @@ def _speed_range(text: str) -> list:
 def _cmd_stability(args: argparse.Namespace) -> int:
     from .solvers.sweep import stability_sweep
 
-    model = _model_for(args.vehicle)
     speeds = _speed_range(args.speeds_mph)
-    try:
-        sw = stability_sweep(model, speeds, **_sl_options(args))
-    except ValueError as exc:
-        raise CLIError(str(exc)) from None
-    out = sw.to_dict()
-    out["inputs"]["vehicle"] = args.vehicle
-    if args.json:
-        print(json.dumps(_json_safe(out), indent=2))
-    else:
+    _, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args)))
+    if not args.json:
         for v, r in zip(sw.speeds_mph, sw.least_damped):
             flag = " (another mode is now the least damped)" if r["mode_change"] else ""
             print(f"  {v:6.1f} mph: {r['frequency_hz']:.3f} Hz, damping ratio {r['damping_ratio']:+.4f}{flag}")
