@@ -65,9 +65,14 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     grid = list(GEOMETRY_GRID)
     n_grid = len(grid)
     table = ca.interpolant("geometry_table", "linear", [grid], 1)
+    # d phi / d dy: the table's differences at the cell midpoints, read by a second linear interpolant (the
+    # derivative of a linear interpolant is piecewise constant, and differentiating that again breaks AD)
+    h_grid = grid[1] - grid[0]
+    mid = list(np.asarray(GEOMETRY_GRID[:-1]) + h_grid / 2)
+    slope_table = ca.interpolant("geometry_slope", "linear", [mid], 1)
     xs, vs = ca.MX.sym("dy"), ca.MX.sym("values", n_grid)
-    look = ca.Function("lookup", [xs, vs], [table(xs, vs), ca.jacobian(table(xs, vs), xs)], ["dy", "values"],
-                       ["value", "slope"])
+    look = ca.Function("lookup", [xs, vs], [table(xs, vs), slope_table(xs, (vs[1:] - vs[:-1]) / h_grid)],
+                       ["dy", "values"], ["value", "slope"])
     X = ca.MX.sym("x", 2 * n)
     U = ca.MX.sym("u", 2 * m)
     P = ca.MX.sym("p", len(model.parameters))

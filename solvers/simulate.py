@@ -123,9 +123,22 @@ def _step_function(model, p, V, table, dt, flange):
     return ca.Function("rk4_step", [x, U], [x_next, stuck], ["x", "u"], ["x_next", "stuck"])
 
 
+def _cvodes_function(model, p, V, table, h, m):
+    """One output interval of length h by CVODES (adaptive BDF with the CasADi Jacobian), the alignment linear in
+    time inside the interval."""
+    import casadi as ca
+    f = model.rhs
+    n2 = f.size1_in(0)
+    x, t = ca.SX.sym("x", n2), ca.SX.sym("t")
+    uk, uk1 = ca.SX.sym("uk", 2 * m), ca.SX.sym("uk1", 2 * m)
+    u = uk + (t / h) * (uk1 - uk)
+    dae = {"x": x, "t": t, "p": ca.vertcat(uk, uk1), "ode": f(x, u, ca.DM(p), V, ca.DM(table))}
+    return ca.integrator("cvodes_interval", "cvodes", dae, 0.0, h, {"abstol": 1e-9, "reltol": 1e-7})
+
+
 def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_s: float = 100.0, seed: int = 0,
              dt: float = 0.002, flange_clearance: float = 0.35, save_every: int = 5, parameters=None,
-             x0=None) -> Simulation:
+             x0=None, method: str = "rk4") -> Simulation:
     """Simulate the nonlinear model on a random alignment realization.
 
     Parameters
@@ -142,6 +155,10 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         Overrides of the model parameters.
     x0 : array_like, optional
         Initial state (default: at rest).
+    method : {"rk4", "cvodes"}
+        Fixed-step RK4 with flange refinement and centreplate stick/slip (default), or CVODES (adaptive; ``dt`` is
+        then the output interval).  CVODES is for models without Coulomb friction: the ideal friction's jump makes
+        an adaptive integrator stall where the bolster sticks.
 
     Returns
     -------
@@ -178,14 +195,28 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     Ustack = np.empty((2 * m * 5, n_steps))
     for j in range(5):
         Ustack[2 * m * j:2 * m * (j + 1)] = Uall[:, j:j + 4 * n_steps:4]
-    step = _step_function(model, p, V, geometry, dt, flange_clearance)
-    x_sym = ca.MX.sym("x", step.size1_in(0))
-    u_flat = ca.MX.sym("uf", 2 * m * 5)
-    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5))
-    flat = ca.Function("step_flat", [x_sym, u_flat], [xn, st])
-    sim = flat.mapaccum("simulate", n_steps, 1, {})
-    x_init = np.zeros(step.size1_in(0)) if x0 is None else np.asarray(x0, float)
-    X, S = sim(x_init, Ustack)
+    x_init = np.zeros(2 * len(model.coordinates)) if x0 is None else np.asarray(x0, float)
+    if method == "rk4":
+        step = _step_function(model, p, V, geometry, dt, flange_clearance)
+        x_sym = ca.MX.sym("x", step.size1_in(0))
+        u_flat = ca.MX.sym("uf", 2 * m * 5)
+        xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5))
+        flat = ca.Function("step_flat", [x_sym, u_flat], [xn, st])
+        X, S = flat.mapaccum("simulate", n_steps, 1, {})(x_init, Ustack)
+    elif method == "cvodes":
+        if any(i["kind"] == "coulomb" for i in model.manifest["nonlinear_elements"].values()):
+            raise ValueError("method 'cvodes' needs a model without Coulomb friction (the ideal friction's jump "
+                             "stalls an adaptive integrator where the bolster sticks); use method 'rk4', which "
+                             "handles stick/slip")
+        F = _cvodes_function(model, p, V, geometry, dt, m)
+        ends = np.vstack([Ustack[:2 * m], Ustack[2 * m * 4:2 * m * 5]])     # inputs at both ends of each interval
+        try:
+            X = F.mapaccum("simulate", n_steps, 1, {})(x0=x_init, p=ends)["xf"]
+        except RuntimeError as exc:
+            raise ValueError(f"the integration diverged (CVODES: {str(exc).splitlines()[-1]})") from None
+        S = np.zeros(n_steps)
+    else:
+        raise ValueError(f"unknown integration method {method!r}; known: rk4, cvodes")
     X = np.hstack([x_init[:, None], np.array(X)])
     blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
     if np.any(blown):
@@ -202,7 +233,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     Z = np.array(model.z.map(n_steps + 1)(X, Uall[:, ::4], p))
     z = {name: Z[k, keep] for k, name in enumerate(model.nonlinearity_inputs)}
     inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": cls.number, "duration_s": duration_s,
-              "seed": seed, "dt": dt, "flange_clearance": flange_clearance}
+              "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method}
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))))
 
 

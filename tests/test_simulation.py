@@ -30,10 +30,9 @@ def test_linear_model_rms_inside_the_90_percent_interval_of_the_exact_value(line
     V = speed * MPH
     p = m.parameters()
     table = linear_geometry_table(m, 0.1, 2.5, 0.04)
-    f = lambda x, u: np.array(m.rhs(x, u, p, V, table)).ravel()   # noqa: E731
-    h, n = 1e-6, 12
-    A = np.column_stack([(f(h * e, np.zeros(6)) - f(-h * e, np.zeros(6))) / (2 * h) for e in np.eye(24)])
-    B = np.column_stack([(f(np.zeros(24), h * e) - f(np.zeros(24), -h * e)) / (2 * h) for e in np.eye(6)])
+    n = 12
+    A, B = (np.array(v) for v in m.rhs_jacobian()(np.zeros(24), np.zeros(6), p, V, table))   # CasADi AD
+    assert np.all(np.isfinite(A)) and np.all(np.isfinite(B))
     K, C, B0, B1 = -A[n:, :n], -A[n:, n:], B[n:, :3], B[n:, 3:]
     z_model = load_model("sdp40_half_thesis")
     assert z_model.coordinates == m.coordinates
@@ -72,3 +71,20 @@ def test_centreplate_locks_at_low_speed():
     assert s.stuck_fraction > 0.5
     rate = s.states[:, m.states.index("psi_b1_dot")]
     assert np.mean(rate == 0.0) > 0.5          # locked to the (non-yawing) half carbody most of the time
+
+
+def test_cvodes_and_rk4_agree_on_the_linear_model(linear_model):
+    """The adaptive integrator and RK4 give the same trajectory on the same realization (linear model, so no
+    stick/slip), to the RK4 step's accuracy."""
+    m = linear_model
+    table = linear_geometry_table(m, 0.1, 2.5, 0.04)
+    a = simulate(m, table, 60, 6, 5.0, seed=2, dt=0.002, save_every=1)
+    b = simulate(m, table, 60, 6, 5.0, seed=2, dt=0.002, save_every=1, method="cvodes")
+    scale = np.abs(a.states).max(axis=0) + 1e-12
+    assert np.max(np.abs(a.states - b.states) / scale) < 2e-3
+
+
+def test_cvodes_refuses_coulomb_friction():
+    m = load_model("sdp40_half_thesis")
+    with pytest.raises(ValueError, match="without Coulomb friction"):
+        simulate(m, linear_geometry_table(m, 0.1, 2.5, 0.04), 40, 6, 1.0, method="cvodes")
