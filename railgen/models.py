@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["ModelError", "StaleModelError", "GeneratedModel", "generated_dir", "list_models", "load_model",
+           "compile_function",
            "derivation_sources_hash", "model_key", "BUILTIN_VEHICLES", "default_model_name"]
 
 #: description sources by name; the built-in locomotive
@@ -136,41 +137,9 @@ class GeneratedModel:
         return self._functions["z_maps"]
 
     def compiled_rhs(self):
-        """``rhs`` compiled to C (CasADi code generation + the system C compiler), cached outside the package.
-
-        The shared library is build output: it lives in ``$RAILGEN_CACHE`` (default ``~/.cache/railgen``) under the
-        model's key and the CasADi version, is never committed, and is rebuilt when either changes.  Without a C
-        compiler this returns the interpreted ``rhs``.
-        """
-        if "rhs_c" in self._functions:
-            return self._functions["rhs_c"]
-        import os
-        import shutil
-        import subprocess
-        ca = _casadi()
-        cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
-        if cc is None:
-            self._functions["rhs_c"] = self.rhs
-            return self.rhs
-        root = Path(os.environ.get("RAILGEN_CACHE", Path.home() / ".cache" / "railgen"))
-        folder = root / f"{self.name}-{self.manifest['key'][:16]}-casadi{ca.__version__}"
-        lib = folder / "rhs.so"
-        if not lib.exists():
-            folder.mkdir(parents=True, exist_ok=True)
-            src = folder / "rhs.c"
-            gen = ca.CodeGenerator(str(src.name), {"with_header": False})
-            gen.add(self.rhs)
-            cwd = os.getcwd()
-            try:
-                os.chdir(folder)
-                gen.generate()
-            finally:
-                os.chdir(cwd)
-            tmp = folder / f"rhs.{os.getpid()}.so"
-            subprocess.run([cc, "-O2", "-fPIC", "-shared", str(src), "-o", str(tmp)], check=True,
-                           capture_output=True)
-            tmp.replace(lib)
-        self._functions["rhs_c"] = ca.external("rhs", str(lib))
+        """``rhs`` compiled to C (see :func:`compile_function`); the interpreted ``rhs`` without a C compiler."""
+        if "rhs_c" not in self._functions:
+            self._functions["rhs_c"] = compile_function(self.rhs, f"{self.name}-{self.manifest['key'][:16]}")
         return self._functions["rhs_c"]
 
     def rhs_jacobian(self):
@@ -220,6 +189,42 @@ class GeneratedModel:
         """The excursion grid of the ``geometry`` input [in]."""
         g = self.manifest["geometry_grid"]
         return np.linspace(g["start"], g["stop"], g["n"])
+
+
+def compile_function(f, key: str):
+    """A CasADi Function compiled to C by CasADi code generation and the system C compiler, cached by ``key``.
+
+    The shared library is build output: it lives in ``$RAILGEN_CACHE`` (default ``~/.cache/railgen``) under the key
+    and the CasADi version, is never committed, and a different key or version builds anew.  Without a C compiler
+    (or if compiling fails) the function is returned as it is, interpreted.
+    """
+    import os
+    import shutil
+    import subprocess
+    ca = _casadi()
+    cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+    if cc is None:
+        return f
+    root = Path(os.environ.get("RAILGEN_CACHE", Path.home() / ".cache" / "railgen"))
+    folder = root / f"{key}-casadi{ca.__version__}"
+    lib = folder / f"{f.name()}.so"
+    if not lib.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        src = f"{f.name()}.c"
+        gen = ca.CodeGenerator(src, {"with_header": False})
+        gen.add(f)
+        cwd = os.getcwd()
+        try:
+            os.chdir(folder)
+            gen.generate()
+            tmp = f"{f.name()}.{os.getpid()}.so"
+            subprocess.run([cc, "-O2", "-fPIC", "-shared", src, "-o", tmp], check=True, capture_output=True)
+            os.replace(tmp, lib.name)
+        except (subprocess.CalledProcessError, OSError):
+            return f
+        finally:
+            os.chdir(cwd)
+    return ca.external(f.name(), str(lib))
 
 
 def _read_manifest(folder: Path) -> dict:

@@ -34,7 +34,7 @@ class Simulation:
         Nonlinearity input name -> trace.
     state_names : list of str
     stuck_fraction : float
-        Share of the steps in which the centreplate was stuck.
+        Share of the steps in which a centreplate was stuck (averaged over the bolsters).
     """
 
     inputs: dict
@@ -79,7 +79,7 @@ def _step_function(model, p, V, table, dt, flange):
     import casadi as ca
     n, lateral, bolsters = _indices(model)
     m = len(model.manifest["inputs"]) // 2
-    rhs = model.compiled_rhs()
+    rhs = model.rhs                  # interpreted SX here: the whole step is compiled to C below
     x = ca.MX.sym("x", 2 * n)
     U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
     P, G = ca.DM(p), ca.DM(table)
@@ -201,8 +201,26 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         x_sym = ca.MX.sym("x", step.size1_in(0))
         u_flat = ca.MX.sym("uf", 2 * m * 5)
         xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5))
-        flat = ca.Function("step_flat", [x_sym, u_flat], [xn, st])
-        X, S = flat.mapaccum("simulate", n_steps, 1, {})(x_init, Ustack)
+        flat = ca.Function("rk4_step", [x_sym, u_flat], [xn, st])
+        # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
+        import hashlib
+        from railgen.models import compile_function
+        case = hashlib.sha256(np.concatenate([np.asarray(p, float), [V, dt, flange_clearance],
+                                              np.asarray(geometry, float).ravel()]).tobytes()).hexdigest()[:16]
+        flat = compile_function(flat, f"{model.name}-{model.manifest['key'][:12]}-step-{case}")
+        # chunks of steps: one mapaccum Function built once and called per chunk (not per step)
+        chunk = min(n_steps, 2000)
+        run = flat.mapaccum("simulate", chunk, 1, {})
+        X, S = np.zeros((len(x_init), n_steps)), np.zeros(n_steps)
+        xk = x_init
+        for k0 in range(0, n_steps, chunk):
+            k1 = min(k0 + chunk, n_steps)
+            Uc = Ustack[:, k0:k1]
+            if k1 - k0 < chunk:
+                Uc = np.hstack([Uc, np.repeat(Uc[:, -1:], chunk - (k1 - k0), axis=1)])
+            Xc, Sc = run(xk, Uc)
+            X[:, k0:k1], S[k0:k1] = np.array(Xc)[:, :k1 - k0], np.array(Sc).ravel()[:k1 - k0]
+            xk = X[:, k1 - 1]
     elif method == "cvodes":
         if any(i["kind"] == "coulomb" for i in model.manifest["nonlinear_elements"].values()):
             raise ValueError("method 'cvodes' needs a model without Coulomb friction (the ideal friction's jump "
@@ -230,11 +248,13 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         raise ValueError(f"an excursion of {np.max(np.abs(excursions)):.3f} in left the geometry table "
                          f"({grid[0]:g} to {grid[-1]:g} in)")
     keep = slice(0, n_steps + 1, save_every)
-    Z = np.array(model.z.map(n_steps + 1)(X, Uall[:, ::4], p))
+    Zx, Zu = (v.full() for v in model.z_maps()(p))       # the nonlinearity inputs are linear in x and u
+    Z = Zx @ X + Zu @ Uall[:, ::4]
     z = {name: Z[k, keep] for k, name in enumerate(model.nonlinearity_inputs)}
     inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": cls.number, "duration_s": duration_s,
               "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method}
-    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))))
+    n_bolsters = max(1, sum(1 for i in model.manifest["nonlinear_elements"].values() if i["kind"] == "coulomb"))
+    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))) / n_bolsters)
 
 
 def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
