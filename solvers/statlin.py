@@ -193,6 +193,10 @@ class EquivalentLinearization:
         With the Anderson scheme, a run that stalls (the equivalent system staying stable) is continued from its
         best point with the thesis's scheme, whose per-input step bounds do not cycle; the message says so.
         """
+        return self._result(*self.fixed_point(sigma0))
+
+    def fixed_point(self, sigma0=None):
+        """The iteration alone: (sigma, converged, iterations, residual history, message), no result object."""
         sigma, converged, it, history, message = self._iterate(sigma0, self.scheme)
         if not converged and self.scheme == "anderson" and message.startswith("did not converge"):
             best = self._best
@@ -200,7 +204,7 @@ class EquivalentLinearization:
             it, history = it + it2, history + history2
             message = (message if not converged else "converged") + " (Anderson stalled; finished with the " \
                 "thesis scheme (4.26)-(4.27))"
-        return self._result(sigma, converged, it, history, message)
+        return sigma, converged, it, history, message
 
     def _iterate(self, sigma0, scheme):
         sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)

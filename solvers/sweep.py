@@ -82,17 +82,21 @@ def _analyse(model, speed, gains_mode, options, fixed_gains, sigma0=None):
     if gains_mode == "fixed":
         gains, converged, msg = fixed_gains, True, "fixed gains"
     else:
-        res = sl.solve(sigma0)
-        sl.converged_sigma = np.array([res.rms[k] for k in model.nonlinearity_inputs]) if res.converged else None
-        converged = res.converged
-        msg = res.message
-        try:
-            gains = np.array([res.gains[g] for g in model.gain_names]) if res.gains else sl.gains(sl._last_sigma)
-        except (AttributeError, ValueError):
-            return None, False, msg
+        # the iteration only: the sweep needs the gains and the modes, not the spectra of a full result
+        sigma, converged, _, _, msg = sl.fixed_point(sigma0)
+        last = sl.__dict__.get("_last_response")
+        if converged and last is not None:
+            gains = last[0]
+        else:
+            try:
+                gains = sl.gains(sigma)
+            except ValueError:
+                return None, False, msg
     M, C, K = sl.matrices(gains)[:3]
     out = modes(M, C, K, model.coordinates)
-    out["sigma"] = getattr(sl, "converged_sigma", None)
+    if gains_mode != "fixed" and converged and np.max(out["eigenvalues"].real) >= 0:
+        converged, msg = False, "no stationary solution: the equivalent linear system is unstable (hunting)"
+    out["sigma"] = sigma if (gains_mode != "fixed" and converged) else None
     return out, converged, msg
 
 
