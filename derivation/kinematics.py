@@ -10,7 +10,10 @@ from __future__ import annotations
 import sympy as sp
 
 from .axes import axes as ax
-from .symbols import (I_wx, I_wy, M, Omega0, V, a, ddt, phi, phidot, psidot, r_L, r_R, s_L, s_R, ydot, z, zdot)
+from .axes import roll
+from .ordering import SMALL_ANGLES, SMALL_RATES, eps, truncate
+from .symbols import (I_wx, I_wy, Omega0, V, a, ddt, delta_L, delta_R, phi, phidot, psidot, r_L, r_R, s_L, s_R,
+                      ydot, z, zdot)
 
 __all__ = [
     "betadot", "spin", "angular_velocity_body", "angular_velocity", "axis_angular_velocity",
@@ -108,13 +111,9 @@ def reduced_creepages(small_contact_angles: bool = False) -> dict[str, sp.Expr]:
     and vertical velocities over V.  With ``small_contact_angles`` the inclinations are small too (first order in
     delta_L, delta_R with phi).
     """
-    from .ordering import SMALL_ANGLES, SMALL_RATES, truncate
-    from .symbols import delta_L, delta_R
-
     no_shift = {s_L: 0, s_R: 0}
     arm_L, arm_R = contact_arm_left.subs(no_shift), contact_arm_right.subs(no_shift)
     vL, vR = _contact_velocity_horizontal(arm_L), _contact_velocity_horizontal(arm_R)
-    from .axes import roll
     raw = {
         "xi_xL": vL.dot(ax.e1L) / V, "xi_yL": vL.dot(ax.e2L) / V,
         "xi_spL": _spin_creepage(roll(delta_L)[:, 2], ax.e3L),
@@ -126,7 +125,6 @@ def reduced_creepages(small_contact_angles: bool = False) -> dict[str, sp.Expr]:
     for name, xi in raw.items():
         xi = truncate(xi.subs(betadot, 0), small, order=1)
         if small_contact_angles:
-            from .ordering import eps
             e = xi.xreplace({delta_L: eps * delta_L, delta_R: eps * delta_R, phi: eps * phi})
             e = e.subs(eps, 0) + sp.diff(e, eps).subs(eps, 0)
             xi = truncate(e, small, order=1)

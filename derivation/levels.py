@@ -347,9 +347,6 @@ def _small_angle() -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-_dy_s = sp.Symbol("_dy")
-
-
 def _linear_profile() -> tuple[sp.Expr, sp.Expr]:
     profile = {r_L: r_m + lam * dy, r_R: r_m - lam * dy,                              # A.8.17
                delta_L: delta_m + Delta / a * dy, delta_R: delta_m - Delta / a * dy,

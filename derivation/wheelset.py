@@ -17,7 +17,7 @@ from .axes import axes as ax
 from .kinematics import angular_momentum_rate, betadot, contact_arm_left, contact_arm_right
 from .ordering import SMALL_ANGLES, eps, leading_order, mark, truncate, unmask_inclinations
 from .symbols import (CREEP_FORCES, Delta_c, Delta_cpsi, Delta_L, Delta_psi, F_susp_x, F_susp_y, F_susp_z, L_A, M,
-                      M_susp_x, M_susp_y, M_susp_z, a, dy, s_L, s_R, yddot, zddot)
+                      M_susp_x, M_susp_y, M_susp_z, a, s_L, s_R, yddot, zddot)
 
 __all__ = [
     "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",

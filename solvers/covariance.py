@@ -72,7 +72,6 @@ def stationary_covariance(M, C, K, B0, B1, tau, Zx, Zu, speed_in_s: float, track
     Af = np.array([[-wa, 1.0], [0.0, -wc]])
     Bf = np.array([[0.0], [np.sqrt(track.A_a * v) * wc]])
     Cf = np.array([[1.0, 0.0]])
-    blocks_A, blocks_B = [Af], [Bf]
     # each axle's alignment: u_i = pade_i(u_1); stack the Pade states, driven by u_1 = Cf xf
     ustates = []
     for t in tau:

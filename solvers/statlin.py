@@ -17,7 +17,8 @@ import numpy as np
 from .describing import (blend_weight, coulomb_gain, deadband_gain, describing_gain, hardening_force,
                          hardening_gain, trapezoidal_deadband_gain, trapezoidal_density)
 from .stability import modes, least_damped_mode
-from .track import MPH, alignment_psd, alignment_variance, track_class
+from .track import MPH, alignment_psd, alignment_variance
+from .track import track_class as _track_class
 from .wheel_rail_gains import GAIN_COLUMNS, geometry_gains
 
 __all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G", "PDFS"]
@@ -384,7 +385,7 @@ class StatisticalLinearization(EquivalentLinearization):
             self.table_gaussian = describing_table(model, geometry, "gaussian", profile=profile)
             self.table = self.table_gaussian if pdf == "gaussian" else \
                 describing_table(model, geometry, "trapezoidal", clearance=clearance, profile=profile)
-        self.track = track_class if hasattr(track_class, "A_a") else globals()["track_class"](track_class)
+        self.track = track_class if hasattr(track_class, "A_a") else _track_class(track_class)
         self.speed_mph, self.V = float(speed_mph), float(speed_mph) * MPH
         self.scheme, self.sigma_low, self.tol, self.max_iterations = scheme, sigma_low, tol, max_iterations
         self.f_hz, self.grid = {"thesis": thesis_grid, "dense": default_grid}[grid]() if isinstance(grid, str) \

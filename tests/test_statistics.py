@@ -1,6 +1,5 @@
 """Trace statistics: the confidence intervals cover the truth as often as they claim (on an AR(1) process)."""
 import numpy as np
-import pytest
 
 from railgen.solvers.statistics import psd, run_test, thesis_intervals, trace_statistics
 
