@@ -381,6 +381,9 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--quick", action="store_true", help="one repeat and a 2 s budget for the slow baseline")
     be.set_defaults(func=_cmd_bench)
 
+    from ._cli_studies import add_parsers
+    add_parsers(sub)
+
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)
     return p

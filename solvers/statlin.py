@@ -74,6 +74,8 @@ class StatlinResult:
     frequencies_hz : numpy.ndarray
     psd : dict
         One-sided PSD per Hz of every nonlinearity input at convergence.
+    acceleration_psd_g : dict
+        One-sided PSD per Hz of the truck and carbody lateral accelerations [g^2/Hz].
     """
 
     inputs: dict
@@ -91,6 +93,7 @@ class StatlinResult:
     input_variance_outside_band: float = 0.0
     frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     psd: dict = field(default_factory=dict, repr=False)
+    acceleration_psd_g: dict = field(default_factory=dict, repr=False)
     transfer_functions: dict = field(default_factory=dict, repr=False)
     eigenvalues: list = field(default_factory=list, repr=False)
     matrices: dict = field(default_factory=dict, repr=False)
@@ -98,11 +101,12 @@ class StatlinResult:
     def to_dict(self, spectra: bool = False) -> dict:
         """JSON-ready dict (DESIGN.md fields); ``spectra`` adds frequencies, PSDs, transfer functions (re, im) and
         the eigenvalues (re, im)."""
-        heavy = ("frequencies_hz", "psd", "matrices", "transfer_functions", "eigenvalues")
+        heavy = ("frequencies_hz", "psd", "acceleration_psd_g", "matrices", "transfer_functions", "eigenvalues")
         d = {k: v for k, v in asdict(self).items() if k not in heavy}
         if spectra:
             d["frequencies_hz"] = self.frequencies_hz.tolist()
             d["psd"] = {k: np.asarray(v).tolist() for k, v in self.psd.items()}
+            d["acceleration_psd_g"] = {k: np.asarray(v).tolist() for k, v in self.acceleration_psd_g.items()}
             d["transfer_functions"] = {k: [np.real(v).tolist(), np.imag(v).tolist()]
                                        for k, v in self.transfer_functions.items()}
             d["eigenvalues"] = [[float(np.real(e)), float(np.imag(e))] for e in self.eigenvalues]
@@ -313,11 +317,12 @@ class EquivalentLinearization:
         var_a = self._integrate(np.abs(w**2 * Y) ** 2)
         rms_states = {nm: float(np.sqrt(v)) for nm, v in zip(names, var_q)}
         rms_states.update({f"{nm}_dot": float(np.sqrt(v)) for nm, v in zip(names, var_v)})
-        acc = {}
+        acc, acc_psd = {}, {}
         for k, nm in enumerate(names):
             if nm.startswith("y_t") or nm == "y_c":
                 label = f"truck_{nm[3:]}" if nm.startswith("y_t") else "carbody"
                 acc[label] = float(np.sqrt(var_a[k]) / G)
+                acc_psd[label] = 2 * np.pi * np.abs(self.omega**2 * Y[:, k]) ** 2 * self.S / G**2
         var_z = self._integrate(np.abs(Hz) ** 2)
         err = 0.0
         if self.grid == "dense":
@@ -329,7 +334,7 @@ class EquivalentLinearization:
             rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
             acceleration_rms_g=acc, gains=dict(zip(self.gain_names, map(float, gains))), least_damped=ld,
             residual_history=history, quadrature_error=err, input_variance_outside_band=self.input_variance_outside_band(),
-            frequencies_hz=self.f_hz, psd=psd,
+            frequencies_hz=self.f_hz, psd=psd, acceleration_psd_g=acc_psd,
             transfer_functions={nm: Hz[:, k] for k, nm in enumerate(self.z_names)},
             eigenvalues=list(mds["eigenvalues"]), matrices={"M": M, "C": C, "K": K})
 

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .parallel import cached_model, run_cases
 from .stability import least_damped_mode, modes
 from .statlin import StatisticalLinearization
 
@@ -37,6 +38,10 @@ class StabilitySweep:
         Where the least damped mode's real part crosses zero (None when it does not in the range).
     mode_changes : list of float
         Speeds at which a different mode became the least damped one.
+    eigenvalues : list
+        Per speed, every eigenvalue of the equivalent-linear system (None without gains): the root locus.
+    mode_shapes : list
+        Per speed, the least damped mode's shape {dof: {magnitude, phase_deg}} (None without gains).
     """
 
     inputs: dict
@@ -44,9 +49,17 @@ class StabilitySweep:
     least_damped: list
     critical_speed_mph: float | None
     mode_changes: list = field(default_factory=list)
+    eigenvalues: list = field(default_factory=list, repr=False)
+    mode_shapes: list = field(default_factory=list, repr=False)
 
-    def to_dict(self) -> dict:
-        return asdict(self)
+    def to_dict(self, eigenvalues: bool = False) -> dict:
+        """JSON-ready dict; ``eigenvalues`` adds every speed's eigenvalues as (re, im) pairs (the root locus)."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("eigenvalues", "mode_shapes")}
+        d["inputs"] = {k: v for k, v in d["inputs"].items() if k != "geometry"}
+        if eigenvalues:
+            d["eigenvalues"] = [None if e is None else [[float(z.real), float(z.imag)] for z in e]
+                                for e in self.eigenvalues]
+        return d
 
     def to_xarray(self):
         """Least damped mode against speed as an ``xarray.Dataset``."""
@@ -100,7 +113,14 @@ def _analyse(model, speed, gains_mode, options, fixed_gains, sigma0=None):
     return out, converged, msg
 
 
-def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **options) -> StabilitySweep:
+def _sweep_point(case):
+    """One speed of a sweep (a task of :func:`railgen.solvers.parallel.run_cases`): (modes, converged, message)."""
+    model = cached_model(case["model"]) if isinstance(case["model"], str) else case["model"]
+    return _analyse(model, case["speed"], case["gains"], case["options"], case["fixed_gains"])
+
+
+def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, workers: int | None = 1, scheduler=None,
+                    progress=None, **options) -> StabilitySweep:
     """Least damped mode and critical speed over a speed range.
 
     Parameters
@@ -110,6 +130,10 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
         Increasing speeds; at least two.
     gains : {"statlin", "fixed"}
         SL-converged gains at each speed, or ``fixed_gains`` (a linear analysis).
+    workers, scheduler, progress
+        Where the speeds run (:func:`railgen.solvers.parallel.run_cases`): in this process (``workers=1``, the
+        default), on local processes, or on a Dask cluster; the results are the same.  The critical speed's
+        refinement runs here, from the sweep's stationary solution at the last stable speed.
     **options
         Passed to :class:`railgen.solvers.statlin.StatisticalLinearization` (profile, pdf, track_class, grid, ...).
 
@@ -122,16 +146,23 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
         raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds_mph}")
     if gains == "fixed" and fixed_gains is None:
         raise ValueError("a fixed-gain sweep needs fixed_gains")
-    rows, changes, branch = [], [], []
+    rows, changes, branch, eigs, shapes = [], [], [], [], []
     prev_shape = None
-    for v in speeds:
-        m, converged, msg = _analyse(model, v, gains, options, fixed_gains)
+    here = workers == 1 and scheduler is None
+    cases = [{"model": model if here else str(model.folder), "speed": v, "gains": gains, "options": options,
+              "fixed_gains": fixed_gains} for v in speeds]
+    points = run_cases(_sweep_point, cases, workers=workers, scheduler=scheduler, progress=progress,
+                       desc=f"{model.name} speeds")
+    for v, (m, converged, msg) in zip(speeds, points):
         branch.append(None if m is None else m.get("sigma"))
-        if m is None:                    # no gains at all: beyond the tables, the wheelset is on its flanges
+        eigs.append(None if m is None else np.asarray(m["eigenvalues"]))
+        if m is None:
+            shapes.append(None)                    # no gains at all: beyond the tables, the wheelset is on its flanges
             rows.append({"real": None, "imag": None, "damping_ratio": None, "frequency_hz": None,
                          "converged": False, "mode_change": False, "message": msg})
             continue
         ld = least_damped_mode(m)
+        shapes.append(ld["mode_shape"])
         shape = np.array([complex(d["magnitude"] * np.exp(1j * np.radians(d["phase_deg"])))
                           for d in ld["mode_shape"].values()])
         change = prev_shape is not None and mac(prev_shape, shape) < 0.5
@@ -160,4 +191,4 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, **opti
             crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=0.05))   # the SL fold is not sharper
             break
     inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
-    return StabilitySweep(inputs, speeds, rows, crit, changes)
+    return StabilitySweep(inputs, speeds, rows, crit, changes, eigs, shapes)

@@ -1,0 +1,202 @@
+"""``railgen study NAME`` and ``railgen reproduce``: the parametric studies and the thesis report from the CLI."""
+from __future__ import annotations
+
+import json
+
+from .cli import CLIError, _json_safe, _model_for, _speed_range
+
+#: the studies' CLI names and one line each (the functions are in railgen.solvers.studies)
+STUDY_HELP = {
+    "speed-sweep": "least damped mode against speed and the critical speed",
+    "profiles": "Heumann against new AAR wheel: critical speeds, effective conicity (6.2.1)",
+    "track-classes": "truck and carbody acceleration rms and PSDs on classes 4-6 (6.2.2)",
+    "clearances": "the seven axle-clearance cases of Table 6.2 at one speed (6.2.3)",
+    "breakout": "critical speed against the centreplate breakout torque (6.2.4)",
+    "hardening": "hardening against linear primary yaw spring, classes 6 and 4 (6.2.2)",
+    "half-vs-full": "half against full carbody at one speed, as Table 6.1",
+    "levels": "the same case at several derivation levels and creep laws",
+    "monte-carlo": "simulations on several track realizations and their spread",
+    "sl-vs-simulation": "SL (Gaussian, trapezoidal) next to the time simulation (Chapter 5)",
+}
+
+
+def _floats(text: str, option: str) -> list:
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise CLIError(f"{option} {text!r}: expected comma-separated numbers") from None
+    if not vals:
+        raise CLIError(f"{option} {text!r}: an empty list")
+    return vals
+
+
+def _geometry(model, spec):
+    from .solvers.simulate import geometry_from_spec
+    try:
+        return geometry_from_spec(model, spec)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+
+
+def _run_study(args):
+    from .solvers import studies as S
+
+    name = args.study
+    if name not in S.STUDIES:
+        raise CLIError(f"unknown study {name!r}; known studies: {', '.join(S.STUDIES)}")
+    par = {"workers": args.workers, "scheduler": args.scheduler, "progress": False if args.json else None}
+    grid = "thesis" if args.thesis_grid else "dense"
+    speeds = _speed_range(args.speeds_mph) if args.speeds_mph else None
+    if name in ("speed-sweep", "profiles", "breakout", "hardening") and speeds is None:
+        raise CLIError(f"study {name} needs --speeds-mph START:STOP:STEP")
+    if name == "levels":
+        return S.levels_study(geometry_spec=args.geometry or "linear:0.05,0.6,0.012",
+                              levels=tuple(args.levels.split(",")), creep_laws=tuple(args.creep_laws.split(",")),
+                              speed_mph=args.speed_mph or 40.0, speeds_mph=speeds, track_class=args.track_class,
+                              duration_s=args.duration, seed=args.seed, out=args.models_dir, **par)
+    model = _model_for(args.vehicle)
+    pdf = args.pdf
+    if name == "speed-sweep":
+        return S.speed_sweep(model, speeds, args.profile, pdf, args.track_class, grid, **par)
+    if name == "profiles":
+        return S.profile_comparison(model, speeds, tuple(args.profiles.split(",")), pdf, args.track_class, grid, **par)
+    if name == "breakout":
+        return S.breakout_study(model, speeds, _floats(args.torques, "--torques"), args.profile, pdf,
+                                args.track_class, grid, **par)
+    if name == "hardening":
+        return S.hardening_study(model, speeds, tuple(int(c) for c in _floats(args.track_classes,
+                                                                                "--track-classes")),
+                                 args.profile, pdf, grid, **par)
+    if name == "track-classes":
+        return S.track_class_study(model, args.speed_mph or 60.0,
+                                   tuple(int(c) for c in _floats(args.track_classes, "--track-classes")),
+                                   args.profile, pdf, grid, **par)
+    if name == "clearances":
+        return S.clearance_study(model, args.speed_mph or 80.0, None, args.profile, pdf, args.track_class, grid,
+                                 speeds_mph=speeds, **par)
+    if name == "half-vs-full":
+        return S.half_vs_full(_model_for("half"), _model_for("full"), args.speed_mph or 95.0, args.profile, pdf,
+                              args.track_class, grid, **par)
+    geometry, label = _geometry(model, args.geometry or args.profile)
+    seeds = [int(s) for s in _floats(args.seeds, "--seeds")]
+    if name == "monte-carlo":
+        return S.monte_carlo(model, geometry, seeds, args.speed_mph or 40.0, args.track_class, args.duration,
+                             profile_label=label, **par)
+    return S.sl_vs_simulation(model, geometry, args.speed_mph or 40.0, args.profile,
+                              tuple(args.pdfs.split(",")), args.track_class, args.duration, seeds, grid="thesis"
+                              if args.thesis_grid else "dense", profile_label=label, **par)
+
+
+def _print_rows(rows):
+    if not rows:
+        return
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+
+    def fmt(v):
+        if isinstance(v, float):
+            return f"{v:.5g}"
+        return "-" if v is None else str(v)
+
+    cells = [[fmt(r.get(c)) for c in cols] for r in rows]
+    width = [max(len(c), *(len(x[k]) for x in cells)) for k, c in enumerate(cols)]
+    print("  ".join(c.ljust(w) for c, w in zip(cols, width)))
+    for x in cells:
+        print("  ".join(v.ljust(w) for v, w in zip(x, width)))
+
+
+def cmd_study(args) -> int:
+    from .solvers.parallel import SchedulerError
+    try:
+        res = _run_study(args)
+    except SchedulerError as exc:
+        raise CLIError(str(exc)) from None
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    written = []
+    if args.out:
+        written += [str(p) for p in res.save(args.out)]
+    if args.csv:
+        res.to_csv(args.csv)
+        written.append(args.csv)
+    if args.plot:
+        written += [str(p) for p in res.plot(args.plot)]
+    if args.json:
+        d = res.to_dict()
+        d["written"] = written
+        print(json.dumps(_json_safe(d), indent=2))
+        return 0
+    print(f"study {res.name}: {json.dumps(_json_safe({k: v for k, v in res.inputs.items() if k != 'cases'}))}")
+    _print_rows(res.summary if res.name not in ("half_vs_full", "clearance_study") else res.table)
+    if res.name in ("half_vs_full", "clearance_study"):
+        _print_rows(res.summary)
+    for n in res.notes:
+        print(f"note: {n}")
+    for w in written:
+        print(f"wrote {w}")
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from .report import reproduce
+    from .solvers.parallel import SchedulerError
+    try:
+        rep = reproduce(args.out, quick=args.quick, workers=args.workers, scheduler=args.scheduler,
+                        progress=False if args.json else None)
+    except SchedulerError as exc:
+        raise CLIError(str(exc)) from None
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if args.json:
+        print(json.dumps(_json_safe(rep.to_dict()), indent=2))
+    else:
+        print(f"wrote {rep.report} ({len(rep.figures)} figures, {len(rep.tables)} tables) in {rep.seconds:.0f} s")
+    return 0
+
+
+def add_parsers(sub) -> None:
+    """Register ``study`` and ``reproduce`` on the ``railgen`` subparsers."""
+    lines = "\n".join(f"  {k:18s} {v}" for k, v in STUDY_HELP.items())
+    import argparse
+    s = sub.add_parser("study", help="parametric studies of Chapter 6 and the comparisons of Chapter 5",
+                       description=f"Run a study; --out writes CSV and JSON, --plot writes figures.\n\n{lines}",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s.add_argument("study", help="the study: " + ", ".join(STUDY_HELP))
+    s.add_argument("--vehicle", default="half", help="half (default) or full")
+    s.add_argument("--profile", default="heumann", help="heumann (default) or new_aar")
+    s.add_argument("--profiles", default="new_aar,heumann", help="profiles to compare (study profiles)")
+    s.add_argument("--pdf", default="trapezoidal", help="density (default trapezoidal, as Chapter 6)")
+    s.add_argument("--pdfs", default="gaussian,trapezoidal", help="densities (study sl-vs-simulation)")
+    s.add_argument("--track-class", type=int, default=6)
+    s.add_argument("--track-classes", default="6,5,4", help="classes (track-classes, hardening)")
+    s.add_argument("--speeds-mph", help="START:STOP:STEP for the sweeps")
+    s.add_argument("--speed-mph", type=float, help="the speed of one-speed studies")
+    s.add_argument("--torques", default="1e5,1e4", help="breakout torques [lb in] (study breakout)")
+    s.add_argument("--geometry", help="wheel/rail table for simulations: a profile name, conical:, linear: or CSV")
+    s.add_argument("--seeds", default="0", help="track realizations (monte-carlo, sl-vs-simulation)")
+    s.add_argument("--duration", type=float, default=60.0, help="simulated seconds per realization")
+    s.add_argument("--seed", type=int, default=0, help="the realization of the levels study")
+    s.add_argument("--levels", default="general,linear_creep,thesis,small_angle")
+    s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
+    s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")
+    s.add_argument("--thesis-grid", action="store_true", help="0.4-10 Hz, 50 log points (Chapter 5)")
+    _parallel_options(s)
+    s.add_argument("--out", help="folder for <study>.csv and <study>.json")
+    s.add_argument("--csv", help="write the table as CSV to this file")
+    s.add_argument("--plot", help="folder for the figures (PNG and SVG)")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_study)
+
+    r = sub.add_parser("reproduce", help="run the thesis's cases of Chapters 5 and 6 and write a report",
+                       description="Runs the cases of Chapters 5 and 6 and writes report.md with figures and CSV "
+                       "tables, railgen's numbers next to the thesis's visible ones.")
+    r.add_argument("--out", required=True, help="report folder")
+    r.add_argument("--quick", action="store_true", help="coarser sweeps and shorter simulations (< 10 min)")
+    _parallel_options(r)
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_reproduce)
+
+
+def _parallel_options(p):
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:8786) instead of local processes")
+

@@ -1,0 +1,303 @@
+"""``railgen reproduce``: the thesis's cases of Chapters 3, 5 and 6 run end to end, written up as a report.
+
+The report (``report.md`` with the figures and CSV tables beside it) puts railgen's numbers next to the numbers of
+the seed that are visible in this copy (``railgen/data/thesis_visible_results.csv``) with their differences; every
+railgen number in it comes from the run.  Held-out results of the seed are neither shown nor guessed.
+"""
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Report", "reproduce", "thesis_visible_results"]
+
+
+@dataclass(frozen=True)
+class Report:
+    """What ``reproduce`` wrote.
+
+    Attributes
+    ----------
+    report : str
+        Path of report.md.
+    figures, tables : list of str
+        Paths of the figures (PNG; each has an SVG twin) and CSV tables.
+    comparisons : list of dict
+        Every railgen number set against a visible thesis number: {key, thesis, railgen, difference_pct}.
+    seconds : float
+        Wall time of the run.
+    """
+
+    report: str
+    figures: list
+    tables: list
+    comparisons: list = field(default_factory=list)
+    seconds: float = 0.0
+    quick: bool = False
+
+    def to_dict(self) -> dict:
+        return {"report": self.report, "figures": self.figures, "tables": self.tables,
+                "comparisons": self.comparisons, "seconds": self.seconds, "quick": self.quick}
+
+
+def thesis_visible_results() -> dict:
+    """The seed's visible result numbers: key -> (value, unit, source)."""
+    text = resources.files("railgen").joinpath("data/thesis_visible_results.csv").read_text()
+    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
+    return {r["key"]: (float(r["value"]), r["unit"], r["source"]) for r in rows}
+
+
+def _md_table(rows, cols=None, fmt="{:.5g}") -> str:
+    if not rows:
+        return "(no rows)\n"
+    cols = cols or list(dict.fromkeys(k for r in rows for k in r))
+
+    def cell(v):
+        if v is None or (isinstance(v, float) and not np.isfinite(v)):
+            return "-"
+        if isinstance(v, (float, np.floating)):
+            return fmt.format(v)
+        return str(v)
+
+    out = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
+    for r in rows:
+        out += "| " + " | ".join(cell(r.get(c)) for c in cols) + " |\n"
+    return out
+
+
+class _Writer:
+    def __init__(self, out: Path):
+        self.out, self.md, self.figures, self.tables, self.comparisons = out, [], [], [], []
+        self.ref = thesis_visible_results()
+
+    def h(self, text, level=2):
+        self.md.append(f"\n{'#' * level} {text}\n")
+
+    def p(self, text):
+        self.md.append(text + "\n")
+
+    def table(self, rows, cols=None):
+        self.md.append(_md_table(rows, cols))
+
+    def csv(self, result_or_rows, stem):
+        path = self.out / "tables" / f"{stem}.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if hasattr(result_or_rows, "to_csv"):
+            result_or_rows.to_csv(path)
+        else:
+            rows = result_or_rows
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(dict.fromkeys(k for r in rows for k in r)), lineterminator="\n")
+                w.writeheader()
+                w.writerows(rows)
+        self.tables.append(str(path))
+        self.p(f"Table: [`tables/{stem}.csv`](tables/{stem}.csv)")
+
+    def figures_of(self, paths, caption):
+        for p in paths:
+            p = Path(p)
+            if p.suffix == ".png":
+                rel = p.relative_to(self.out)
+                self.figures.append(str(p))
+                self.md.append(f"![{caption}: {p.stem}]({rel})\n")
+
+    def compare(self, key, value, label=None):
+        ref = self.ref[key][0]
+        diff = None if value is None else 100.0 * (value - ref) / ref
+        row = {"quantity": label or key, "thesis": ref, "railgen": value, "difference_%": diff,
+               "source": self.ref[key][2]}
+        self.comparisons.append({"key": key, "thesis": ref, "railgen": value, "difference_pct": diff})
+        return row
+
+
+def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=None) -> Report:
+    """Run the thesis's cases and write the report to ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Report folder (report.md, figures/, tables/).
+    quick : bool
+        Coarser speed grids (10 mph) and shorter simulations (60 s); finishes in a few minutes.
+    workers, scheduler, progress
+        Where the cases run (:func:`railgen.solvers.parallel.run_cases`).
+
+    Returns
+    -------
+    Report
+    """
+    from railgen.models import default_model_name, load_model
+    from railgen.plots import plot_describing_functions
+    from railgen.solvers import studies as S
+    from railgen.solvers.simulate import geometry_from_spec
+    from railgen.solvers.statlin import statlin
+
+    t0 = time.perf_counter()
+    out = Path(out)
+    figs = out / "figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    W = _Writer(out)
+    par = {"workers": workers, "scheduler": scheduler, "progress": progress}
+    half, full = load_model(default_model_name("half")), load_model(default_model_name("full"))
+    step = 10.0 if quick else 5.0
+    speeds = list(np.arange(30.0, 130.0 + step / 2, step))
+    sim_40, sim_60 = (60.0, 60.0) if quick else (100.0, 84.0)
+
+    W.md.append("# railgen reproduces Arslan (MIT 1980)\n")
+    W.p(f"Generated by `railgen reproduce{' --quick' if quick else ''}`. Models: `{half.name}`, `{full.name}` "
+        "(thesis level). Every railgen number below comes from this run; the thesis's numbers are those visible "
+        "in the seed (its held-out results are not shown). Speeds of sweeps: "
+        f"{speeds[0]:g}-{speeds[-1]:g} mph by {step:g}; frequency grid: the thesis's (0.4-10 Hz, 50 points).")
+
+    # --- Chapter 5: Gaussian SL ---------------------------------------------------------------------------------
+    W.h("Chapter 5: Gaussian statistical linearization (Tables 5.1, 5.2)")
+    names = ["excursion_1", "excursion_2", "excursion_3", "lateral_stroke_1", "lateral_stroke_2", "lateral_stroke_3"]
+    sl = {}
+    for v, tab in ((40, "table_5_1"), (60, "table_5_2")):
+        for pdf in ("gaussian", "trapezoidal", "trapezoidal_gaussian"):
+            sl[(v, pdf)] = statlin(half, profile="heumann", pdf=pdf, speed_mph=v, track_class=6, grid="thesis")
+        r = sl[(v, "gaussian")]
+        rows = [W.compare(f"{tab}_gaussian_{n}", r.rms.get(n), n) for n in names]
+        rows.append(W.compare(f"iterations_gaussian_{v}", float(r.iterations), "iterations"))
+        W.p(f"\n**{v} mph**, Heumann wheel, class 6, Gaussian densities ({r.message}):\n")
+        W.table(rows, ["quantity", "thesis", "railgen", "difference_%", "source"])
+        W.csv(rows, f"{tab}_gaussian")
+    W.p("\nIteration counts differ by scheme: railgen's default is Anderson acceleration in log sigma to a 1e-4 "
+        "relative residual; the thesis's tolerance is not stated.")
+    rows = []
+    for (v, pdf), r in sl.items():
+        rows.append({"speed_mph": v, "pdf": pdf, "converged": r.converged, "iterations": r.iterations,
+                     **{n: r.rms.get(n) for n in names}})
+    W.p("\nAll three densities (Tables 5.3-5.5 of the thesis are held out; railgen's numbers only):\n")
+    W.table(rows)
+    W.csv(rows, "sl_densities")
+    W.figures_of(plot_describing_functions(figs, model=half), "describing functions (Figures 5.1-5.3)")
+
+    # --- Chapters 3 and 5: simulation against SL ------------------------------------------------------------------
+    W.h("Chapters 3 and 5: time simulation against statistical linearization")
+    try:
+        geometry, label = geometry_from_spec(half, "heumann")
+    except ValueError as exc:
+        geometry, label = None, str(exc)
+    if geometry is None:
+        W.p(f"Not run: {label}")
+    else:
+        W.p(f"Simulation: RK4 with flange half steps on the recovered Heumann geometry ({label}), class 6, seed 0, "
+            f"{sim_40:g} s at 40 mph and {sim_60:g} s at 60 mph, 5 s transient dropped. SL: Appendix D tables of "
+            "the same wheel, thesis grid.")
+        for v, dur in ((40, sim_40), (60, sim_60)):
+            res = S.sl_vs_simulation(half, geometry, v, "heumann", ("gaussian", "trapezoidal", "trapezoidal_gaussian"),
+                                     6, dur, (0,), grid="thesis", profile_label=label, **par)
+            W.p(f"\n**{v} mph**:\n")
+            W.table(res.table, ["quantity", "simulation_rms", "simulation_ci_low", "simulation_ci_high",
+                                "gaussian_rms", "gaussian_difference_pct", "trapezoidal_rms",
+                                "trapezoidal_difference_pct", "trapezoidal_gaussian_rms",
+                                "trapezoidal_gaussian_difference_pct"])
+            W.csv(res, f"sl_vs_simulation_{v}")
+            peaks = [W.compare(f"peak_{v}_excursion_{i}", next(r["simulation_peak"] for r in res.table
+                                                               if r["quantity"] == f"excursion_{i}"),
+                               f"peak excursion_{i}") for i in (1, 2, 3)]
+            W.p("\nPeak excursions of the simulation against the thesis's digital simulation (another realization "
+                "of the same spectrum, so only the size is comparable):\n")
+            W.table(peaks, ["quantity", "thesis", "railgen", "difference_%", "source"])
+            W.figures_of(S.StudyResult.plot(res, figs / f"sim_{v}"), f"{v} mph")
+
+    # --- 6.1 half against full ------------------------------------------------------------------------------------
+    W.h("6.1 Half against full carbody (Table 6.1)")
+    W.p("The thesis compares at 95 mph, below its half carbody's critical speed (new AAR wheel, trapezoidal). "
+        "Where railgen's half carbody has no stationary solution at 95 mph, the comparison is made at the highest "
+        "speed of 95, 90, 85, 80 mph at which both models have one, and the report says so.")
+    for v in (95.0, 90.0, 85.0, 80.0):
+        try:
+            hf = S.half_vs_full(half, full, v, "new_aar", "trapezoidal", 6, "thesis", **par)
+        except ValueError as exc:
+            W.p(f"- {v:g} mph: {exc}")
+            continue
+        W.p(f"\n**{v:g} mph**:\n")
+        W.table(hf.table)
+        W.table(hf.summary)
+        W.csv(hf, "table_6_1")
+        W.figures_of(hf.plot(figs), "Figure 6.1")
+        break
+
+    # --- 6.2.1 profiles ---------------------------------------------------------------------------------------
+    W.h("6.2.1 Wheel profiles (Figures 6.2, 6.3)")
+    pc = S.profile_comparison(half, speeds, ("new_aar", "heumann"), "trapezoidal", 6, "thesis", **par)
+    W.table(pc.summary)
+    W.csv(pc, "profiles")
+    W.figures_of(pc.plot(figs), "profiles")
+
+    # --- 6.2.2 track classes, hardening -------------------------------------------------------------------------
+    W.h("6.2.2 Track roughness (Figure 6.4) and the hardening yaw spring")
+    W.p("Heumann wheel (the kinematic frequency of 4.02 Hz the thesis quotes for this figure needs its "
+        "conicity), trapezoidal densities, 60 mph.")
+    tc = S.track_class_study(half, 60.0, (6, 5, 4), "heumann", "trapezoidal", "thesis", **par)
+    W.table(tc.table)
+    W.table(tc.summary)
+    W.csv(tc, "track_classes")
+    W.figures_of(tc.plot(figs), "Figure 6.4")
+    r6 = statlin(half, profile="heumann", pdf="trapezoidal", speed_mph=60.0, track_class=6, grid="thesis")
+    if r6.converged:
+        lam, a, r0 = r6.gains["lambda_1"], *(dict(zip(half.parameter_names, half.parameters()))[k] for k in ("a", "r0"))
+        f_kin = 60.0 * 17.6 * np.sqrt(lam / (a * r0)) / (2 * np.pi)
+        W.p("\nKinematic frequency of the leading wheelset at 60 mph, class 6, from its converged equivalent "
+            "conicity (Heumann wheel):\n")
+        W.table([W.compare("kinematic_frequency_60_class_6", float(f_kin), "V sqrt(lambda_1/(a r0)) / 2 pi [Hz]")],
+                ["quantity", "thesis", "railgen", "difference_%", "source"])
+    ratios = []
+    r80 = {c: statlin(half, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, track_class=c, grid="thesis")
+           for c in (6, 4)}
+    if all(r.converged for r in r80.values()):
+        g6, g4 = r80[6].gains, r80[4].gains
+        for key, gain in (("longitudinal_stiffness", "k_yaw_stroke_1"), ("lateral_stiffness", "k_lateral_stroke_1"),
+                          ("gravitational_stiffness", "k_g_1"), ("effective_conicity", "lambda_1")):
+            ratios.append(W.compare(f"class_4_over_6_80mph_{key}", g4[gain] / g6[gain], f"{gain}: class 4 / 6"))
+        W.p("\nEquivalent gains of the leading axle at 80 mph, class 4 over class 6 (Section 6.2.2):\n")
+        W.table(ratios, ["quantity", "thesis", "railgen", "difference_%", "source"])
+    else:
+        W.p("\n80 mph: " + "; ".join(f"class {c}: {r.message}" for c, r in r80.items()))
+    hs = S.hardening_study(half, speeds, (6, 4), "new_aar", "trapezoidal", "thesis", **par)
+    W.table(hs.summary, ["case", "spring", "track_class", "critical_speed_mph"])
+    W.csv(hs, "hardening")
+    W.figures_of(hs.plot(figs), "hardening")
+
+    # --- 6.2.3 clearances -------------------------------------------------------------------------------------
+    W.h("6.2.3 Axle clearances (Table 6.2, Figure 6.7)")
+    cl = S.clearance_study(half, 80.0, None, "new_aar", "trapezoidal", 6, "thesis", speeds_mph=speeds, **par)
+    W.table(cl.table, ["case", "factor_axle_1", "factor_axle_2", "factor_axle_3", "converged", "real",
+                       "damping_ratio", "frequency_hz"])
+    W.table([s for s in cl.summary if "critical_speed_mph" in s])
+    for n in cl.notes:
+        W.p(f"Note: {n}.")
+    W.csv(cl, "table_6_2")
+    W.figures_of(cl.plot(figs), "Figure 6.7")
+
+    # --- 6.2.4 breakout ---------------------------------------------------------------------------------------
+    W.h("6.2.4 Centreplate breakout torque")
+    bo = S.breakout_study(half, speeds, (1.0e5, 1.0e4), "new_aar", "trapezoidal", 6, "thesis", **par)
+    W.table(bo.summary, ["case", "breakout_torque_lbin", "critical_speed_mph"])
+    W.csv(bo, "breakout")
+    W.figures_of(bo.plot(figs), "breakout")
+
+    # --- levels ------------------------------------------------------------------------------------------------
+    W.h("Simplification levels compared")
+    lv = S.levels_study("linear:0.05,0.6,0.012", ("general", "linear_creep", "thesis", "small_angle"),
+                        ("linear_kalker", "heuristic_saturation"), 40.0, duration_s=20.0 if quick else 60.0, **par)
+    W.table(lv.summary, ["level", "creep_law", "linear_critical_speed_mph", "terms_not_in_thesis",
+                         "thesis_terms_not_here", "rms_excursion_1", "rms_lateral_stroke_1"])
+    for n in lv.notes:
+        W.p(f"Note: {n}.")
+    W.csv(lv, "levels")
+    W.figures_of(lv.plot(figs), "levels")
+
+    seconds = time.perf_counter() - t0
+    W.h("Run")
+    W.p(f"{len(W.figures)} figures, {len(W.tables)} tables, {seconds:.0f} s.")
+    report = out / "report.md"
+    report.write_text("".join(W.md))
+    return Report(str(report), W.figures, W.tables, W.comparisons, seconds, quick)

@@ -1,0 +1,140 @@
+"""Running many independent cases: in this process, on local worker processes, or on a Dask cluster.
+
+A sweep (speeds, parameters, track realizations) is a list of cases, each a plain picklable dict; a *task* is a
+module-level function of one case that loads what it needs by name (the generated model by its folder) and returns
+picklable numbers.  :func:`run_cases` runs the tasks and returns their results in the order of the cases, whatever
+the path, so the local-process path and the Dask path give identical results (each case is computed from its own
+inputs alone, with its own seed).
+
+* ``workers=1``: in this process, one case after another;
+* ``workers=N`` or ``None`` (as many as the machine has cores, the default of the studies): a pool of local
+  processes, started once and reused by later sweeps of the same session;
+* ``scheduler="tcp://host:port"`` (or a ``distributed.Client`` / ``LocalCluster``): a Dask distributed cluster.
+
+Progress is shown with tqdm on a terminal (stderr) and stays quiet otherwise or when ``progress=False``.
+"""
+from __future__ import annotations
+
+import atexit
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from functools import lru_cache
+
+__all__ = ["run_cases", "cached_model", "SchedulerError"]
+
+
+class SchedulerError(RuntimeError):
+    """The Dask scheduler cannot be reached (or dask is not installed)."""
+
+
+_POOL: dict = {}
+
+
+@lru_cache(maxsize=16)
+def cached_model(folder: str):
+    """The generated model in ``folder``, loaded once per process (workers keep it between cases)."""
+    from railgen.models import load_model
+    return load_model(folder)
+
+
+def _local_pool(workers: int) -> ProcessPoolExecutor:
+    pool = _POOL.get(workers)
+    if pool is None:
+        import multiprocessing as mp
+        # fork where there is one (no re-import of the caller's script, so scripts need no __main__ guard); the
+        # workers only read what they inherit and load their models themselves
+        method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method))
+        _POOL[workers] = pool
+    return pool
+
+
+@atexit.register
+def _shutdown_pools():
+    for pool in _POOL.values():
+        pool.shutdown(wait=False, cancel_futures=True)
+    _POOL.clear()
+
+
+def _progress(total: int, progress, desc: str):
+    from tqdm import tqdm
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    return tqdm(total=total, desc=desc, disable=not show, file=sys.stderr, leave=False)
+
+
+def _client(scheduler, timeout: float):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SchedulerError("--scheduler needs dask distributed: pip install 'railgen[dask]'") from None
+    if hasattr(scheduler, "submit"):                       # already a Client
+        return scheduler, False
+    if hasattr(scheduler, "scheduler_address"):            # a LocalCluster or similar
+        return Client(scheduler, set_as_default=False), True
+    try:
+        return Client(str(scheduler), timeout=f"{timeout}s", set_as_default=False), True
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerError(f"the Dask scheduler {scheduler!r} cannot be reached within {timeout:g} s ({exc}); "
+                             "start one (dask scheduler) or leave out --scheduler to use local processes") from None
+
+
+def run_cases(task, cases, workers: int | None = 1, scheduler=None, progress=None, desc: str = "cases",
+              timeout: float = 10.0) -> list:
+    """Results of ``task(case)`` for every case, in the order of ``cases``.
+
+    Parameters
+    ----------
+    task : callable
+        A module-level (picklable) function of one case.
+    cases : sequence
+        Picklable case descriptions.
+    workers : int or None
+        1: in this process; N: a pool of N local processes; None: one process per core (at most one per case).
+    scheduler : str, distributed.Client or cluster, optional
+        A Dask distributed scheduler address (``tcp://host:8786``) or object; overrides ``workers``.
+    progress : bool, optional
+        Show a progress bar (default: when stderr is a terminal).
+    timeout : float
+        Seconds to wait for the scheduler before :class:`SchedulerError`.
+
+    Returns
+    -------
+    list
+    """
+    cases = list(cases)
+    if not cases:
+        return []
+    bar = _progress(len(cases), progress, desc)
+    try:
+        if scheduler is not None:
+            client, own = _client(scheduler, timeout)
+            try:
+                futures = client.map(task, cases, pure=False)
+                out = []
+                for fut in futures:                        # in order; the cluster works on all of them meanwhile
+                    out.append(fut.result())
+                    bar.update()
+                return out
+            finally:
+                if own:
+                    client.close()
+        n = (os.cpu_count() or 1) if workers is None else int(workers)
+        if n < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
+        n = min(n, len(cases))
+        if n == 1:
+            out = []
+            for c in cases:
+                out.append(task(c))
+                bar.update()
+            return out
+        pool = _local_pool(n)
+        futures = {pool.submit(task, c): k for k, c in enumerate(cases)}
+        out = [None] * len(cases)
+        for fut in as_completed(futures):
+            out[futures[fut]] = fut.result()
+            bar.update()
+        return out
+    finally:
+        bar.close()

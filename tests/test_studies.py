@@ -1,0 +1,214 @@
+"""The studies of issue 6 against the solvers they wrap (not against themselves), the parallel paths, the CLI."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from railgen.models import load_model
+from railgen.solvers import studies as S
+from railgen.solvers.parallel import SchedulerError, run_cases
+from railgen.solvers.simulate import linear_geometry_table, simulate
+from railgen.solvers.statistics import trace_statistics
+from railgen.solvers.statlin import statlin
+from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.track import track_class
+
+HALF = load_model("sdp40_half_thesis")
+FULL = load_model("sdp40_full_thesis")
+SPEEDS = [50.0, 60.0, 70.0]
+
+
+def _railgen(*args):
+    code = "import sys; from railgen.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
+
+
+def test_speed_sweep_is_the_stability_sweep():
+    st = S.speed_sweep(HALF, SPEEDS, "heumann", "trapezoidal", 6, "thesis", workers=1)
+    sw = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", track_class=6, grid="thesis")
+    assert st.summary[0]["critical_speed_mph"] == sw.critical_speed_mph
+    assert 55 < sw.critical_speed_mph < 70
+    for row, ref in zip(st.table, sw.least_damped):
+        assert row["damping_ratio"] == ref["damping_ratio"] and row["converged"] == ref["converged"]
+    # the root locus holds every eigenvalue of the SL-converged system at a converged speed
+    res = statlin(HALF, profile="heumann", pdf="trapezoidal", speed_mph=50.0, grid="thesis")
+    eig = np.array(st.curves["sweeps"][st.summary[0]["case"]]["eigenvalues"][0])
+    ref = np.array(sorted(res.eigenvalues, key=lambda z: (z.real, z.imag)))
+    got = np.array(sorted(eig[:, 0] + 1j * eig[:, 1], key=lambda z: (z.real, z.imag)))
+    assert np.allclose(got, ref, rtol=1e-3, atol=1e-6)
+
+
+def test_profile_comparison_critical_speeds():
+    st = S.profile_comparison(HALF, [80.0, 90.0, 100.0], ("new_aar",), "trapezoidal", 6, "thesis", workers=1)
+    ref = stability_sweep(HALF, [80.0, 90.0, 100.0], profile="new_aar", pdf="trapezoidal", grid="thesis")
+    assert st.summary[0]["critical_speed_mph"] == pytest.approx(ref.critical_speed_mph)
+    lam = st.curves["effective_conicity"]["new_aar"]
+    from railgen.solvers.wheel_rail_gains import geometry_gains
+    t = geometry_gains("new_aar", "trapezoidal")
+    assert np.array_equal(lam["lambda"], t.gains[:, 0])
+
+
+def test_clearance_cases_match_statlin_with_the_clearances():
+    st = S.clearance_study(HALF, 80.0, {1: (1.0, 1.0, 1.0), 7: (0.5, 1.5, 0.5)}, "new_aar", "trapezoidal", 6,
+                           "thesis", workers=1)
+    d = dict(zip(HALF.parameter_names, HALF.parameters()))["delta_y_1"]
+    ref = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, grid="thesis",
+                  parameters={"delta_y_1": 0.5 * d, "delta_y_2": 1.5 * d, "delta_y_3": 0.5 * d})
+    row = st.table[1]
+    assert row["case"] == 7 and row["clearance_axle_2_in"] == pytest.approx(1.5 * d)
+    assert row["damping_ratio"] == pytest.approx(ref.least_damped["damping_ratio"], rel=1e-12)
+    assert row["rms_excursion_1"] == pytest.approx(ref.rms["excursion_1"], rel=1e-12)
+    # the text of 6.2.3: reducing the leading clearance (and raising the middle) stabilises
+    assert st.table[1]["damping_ratio"] > st.table[0]["damping_ratio"]
+
+
+def test_track_class_study_accelerations_and_ratios():
+    st = S.track_class_study(HALF, 60.0, (6, 4), "heumann", "trapezoidal", "thesis", workers=1)
+    refs = {c: statlin(HALF, profile="heumann", pdf="trapezoidal", speed_mph=60.0, track_class=c, grid="thesis")
+            for c in (6, 4)}
+    for row in st.table:
+        r = refs[row["track_class"]]
+        assert row["acceleration_rms_g_truck_1"] == pytest.approx(r.acceleration_rms_g["truck_1"], rel=1e-12)
+    s4 = st.summary[1]
+    expect = (refs[4].acceleration_rms_g["truck_1"] / refs[6].acceleration_rms_g["truck_1"]) ** 2
+    assert s4["mean_square_ratio_truck_1"] == pytest.approx(expect)
+    assert s4["A_ratio_to_class_6"] == pytest.approx(track_class(4).A_a / track_class(6).A_a)
+    # the acceleration PSD integrates to the acceleration variance (one-sided, per Hz; thesis grid trapezoid)
+    psd = st.curves["acceleration_psd_g"]["class 6"]
+    f = np.asarray(psd["frequency_hz"])
+    var = np.trapezoid(psd["truck_1"], f)
+    assert np.sqrt(var) == pytest.approx(refs[6].acceleration_rms_g["truck_1"], rel=1e-9)
+
+
+def test_breakout_and_hardening_are_sweeps_with_the_parameters():
+    bo = S.breakout_study(HALF, SPEEDS, (1.0e4,), "heumann", "trapezoidal", 6, "thesis", workers=1)
+    ref = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis",
+                          parameters={"Tcp": 1.0e4})
+    assert bo.summary[0]["critical_speed_mph"] == ref.critical_speed_mph
+    hs = S.hardening_study(HALF, SPEEDS, (6,), "heumann", "trapezoidal", "thesis", workers=1)
+    P = dict(zip(HALF.parameter_names, HALF.parameters()))
+    lin = {f"kpsi2_{i}": P[f"kpsi1_{i}"] for i in (1, 2, 3)}
+    ref = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", parameters=lin)
+    linear_row = next(s for s in hs.summary if s["spring"] == "linear")
+    assert linear_row["critical_speed_mph"] == ref.critical_speed_mph
+
+
+def test_half_vs_full_table_6_1_layout():
+    st = S.half_vs_full(HALF, FULL, 70.0, "new_aar", "trapezoidal", 6, "thesis", workers=1)
+    rh = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=70.0, grid="thesis")
+    rf = statlin(FULL, profile="new_aar", pdf="trapezoidal", speed_mph=70.0, grid="thesis")
+    row = next(r for r in st.table if r["quantity"].startswith("lateral_stroke_1"))
+    assert row["half"] == pytest.approx(rh.rms["lateral_stroke_1"], rel=1e-12)
+    assert row["full_rear"] == pytest.approx(rf.rms["lateral_stroke_4"], rel=1e-12)
+    assert row["difference_front_pct"] == pytest.approx(100 * (rf.rms["lateral_stroke_1"] / rh.rms["lateral_stroke_1"]
+                                                               - 1))
+    acc = next(r for r in st.table if r["quantity"].startswith("carbody"))
+    assert acc["half"] == pytest.approx(rh.acceleration_rms_g["carbody"], rel=1e-12)
+    assert len(st.table) == 8
+
+
+def test_monte_carlo_rows_are_the_simulations_and_dask_matches_local():
+    g = linear_geometry_table(HALF, 0.1, 2.5, 0.04)
+    local = S.monte_carlo(HALF, g, (0, 1), 40.0, 6, duration_s=8.0, transient_s=2.0, workers=2)
+    sim = simulate(HALF, g, 40.0, 6, 8.0, 1, save_every=1)
+    start = int(round(2.0 / sim.inputs["dt"]))
+    ref = trace_statistics(sim.z["excursion_1"][start:])
+    row = next(r for r in local.table if r["seed"] == 1 and r["quantity"] == "excursion_1")
+    assert row["rms"] == pytest.approx(ref.rms, rel=1e-12)
+    spread = next(s for s in local.summary if s["quantity"] == "excursion_1")
+    vals = [r["rms"] for r in local.table if r["quantity"] == "excursion_1"]
+    assert spread["rms_std"] == pytest.approx(np.std(vals, ddof=1))
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        dask = S.monte_carlo(HALF, g, (0, 1), 40.0, 6, duration_s=8.0, transient_s=2.0, scheduler=c)
+        sweep_d = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", scheduler=c)
+    assert dask.table == local.table
+    sweep_l = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", workers=2)
+    assert sweep_d.to_dict() == sweep_l.to_dict()
+
+
+def test_sl_vs_simulation_rows():
+    g = linear_geometry_table(HALF, 0.1, 2.5, 0.04)
+    st = S.sl_vs_simulation(HALF, g, 40.0, "heumann", ("gaussian",), 6, 8.0, (0,), transient_s=2.0, workers=1)
+    ref = statlin(HALF, profile="heumann", pdf="gaussian", speed_mph=40.0, grid="thesis")
+    row = st.table[0]
+    assert row["gaussian_rms"] == pytest.approx(ref.rms[row["quantity"]], rel=1e-12)
+    assert row["gaussian_difference_pct"] == pytest.approx(100 * (row["gaussian_rms"] / row["simulation_rms"] - 1))
+    assert row["simulation_ci_low"] < row["simulation_rms"] < row["simulation_ci_high"]
+
+
+def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
+    st = S.levels_study("linear:0.05,0.6,0.012", ("thesis", "small_angle"), ("linear_kalker",), 40.0,
+                        speeds_mph=[2.0, 6.0, 10.0, 14.0], duration_s=6.0, out=tmp_path, workers=1)
+    small = load_model("sdp40_half_small_angle", folder=tmp_path)
+    g = linear_geometry_table(small, 0.05, 0.6, 0.012)
+    sim = simulate(small, g, 40.0, 6, 6.0, 0, save_every=1)
+    start = int(round(5.0 / sim.inputs["dt"]))
+    row = next(r for r in st.table if r["level"] == "small_angle" and r["quantity"] == "excursion_1")
+    assert row["rms"] == pytest.approx(trace_statistics(sim.z["excursion_1"][start:]).rms, rel=1e-9)
+    s = next(x for x in st.summary if x["level"] == "small_angle")
+    assert s["terms_not_in_thesis"] > 0
+    crit = s["linear_critical_speed_mph"]
+    assert crit is not None and 2.0 < crit < 14.0
+    jac = small.rhs_jacobian()
+    for v, sign in ((crit - 0.2, -1), (crit + 0.2, 1)):
+        A = np.array(jac(np.zeros(len(small.states)), np.zeros(6), small.parameters(), v * 17.6, g)[0])
+        e = np.linalg.eigvals(A)
+        e = e[np.abs(e) > 1e-6]
+        assert np.sign(np.max(e.real)) == sign
+
+
+def test_run_cases_orders_results_and_rejects_bad_workers():
+    assert run_cases(abs, [-3, 2, -1], workers=2) == [3, 2, 1]
+    assert run_cases(abs, [], workers=2) == []
+    with pytest.raises(ValueError, match="workers"):
+        run_cases(abs, [1], workers=0)
+
+
+def test_unreachable_scheduler_fails_fast():
+    pytest.importorskip("distributed")
+    with pytest.raises(SchedulerError, match="cannot be reached"):
+        run_cases(abs, [1], scheduler="tcp://127.0.0.1:9", timeout=2.0)
+
+
+def test_cli_study_errors_and_json(tmp_path):
+    r = _railgen("study", "no-such-study")
+    assert r.returncode == 2 and "unknown study" in r.stderr and "speed-sweep" in r.stderr
+    r = _railgen("study", "speed-sweep", "--speeds-mph", "60:50:5")
+    assert r.returncode == 2 and "empty or invalid speed range" in r.stderr
+    r = _railgen("study", "speed-sweep", "--speeds-mph", "50:70:10", "--scheduler", "tcp://127.0.0.1:9")
+    assert r.returncode == 2 and "cannot be reached" in r.stderr
+    r = _railgen("study", "clearances", "--speed-mph", "80", "--profile", "new_aar", "--thesis-grid", "--workers",
+                 "1", "--json", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert len(d["table"]) == 7 and (tmp_path / "clearance_study.csv").exists()
+    ref = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, grid="thesis")
+    assert d["table"][0]["damping_ratio"] == pytest.approx(ref.least_damped["damping_ratio"], rel=1e-12)
+    assert "NaN" not in r.stdout
+
+
+def test_figures_are_reproducible(tmp_path):
+    st = S.speed_sweep(HALF, SPEEDS, "heumann", "trapezoidal", 6, "thesis", workers=1)
+    a = st.plot(tmp_path / "a")
+    b = st.plot(tmp_path / "b")
+    assert {p.suffix for p in a} == {".png", ".svg"} and len(a) == 6
+    for pa, pb in zip(a, b):
+        assert pa.read_bytes() == pb.read_bytes(), pa.name
+
+
+def test_reproduce_quick_writes_the_report(tmp_path):
+    r = _railgen("reproduce", "--quick", "--out", str(tmp_path), "--workers", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert len(d["figures"]) >= 8
+    text = (tmp_path / "report.md").read_text()
+    # the report's Table 5.1 row comes from the run: the same case solved here gives the same number
+    ref = statlin(HALF, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis")
+    row = next(c for c in d["comparisons"] if c["key"] == "table_5_1_gaussian_excursion_1")
+    assert row["railgen"] == pytest.approx(ref.rms["excursion_1"], rel=1e-12)
+    assert f"{ref.rms['excursion_1']:.5g}" in text
+    for f in d["figures"]:
+        assert (tmp_path / f).exists() or __import__("pathlib").Path(f).exists()
