@@ -112,7 +112,17 @@ LEVELS: dict[str, Level] = {lv.name: lv for lv in (
 
 
 def level(name: str) -> Level:
-    """Look up a level by name; an unknown name is an error that lists the known ones."""
+    """Look up a level by name; an unknown name is an error that lists the known ones.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`LEVELS`.
+
+    Returns
+    -------
+    Level
+    """
     try:
         return LEVELS[name]
     except KeyError:

@@ -7,7 +7,13 @@ commands never pay for sympy:
 * :data:`LEVELS`, :func:`level` -- the levels and their assumptions;
 * :func:`diff_levels` -- the terms two levels differ by;
 * :func:`format_equations` -- a level's equations as text, LaTeX or Markdown;
-* :data:`CREEP_LAWS`, :func:`saturated_forces_numeric` -- the creep laws of A.8 and A.9.
+* :data:`CREEP_LAWS`, :func:`saturated_forces_numeric` -- the creep laws of A.8 and A.9;
+* :func:`load_model` -- a generated CasADi model (refusing a stale one);
+* :func:`statlin`, :func:`stability_sweep`, :func:`least_damped_mode` -- statistical linearization (Chapter 4)
+  and eigen-stability;
+* :func:`simulate`, :func:`trace_statistics` -- the time-domain simulation (Chapter 3) and its statistics;
+* the studies of Chapter 6 (:func:`speed_sweep`, :func:`profile_comparison`, ...), :func:`run_cases` (local or Dask
+  parallel cases) and :func:`reproduce` (the report of ``railgen reproduce``).
 """
 from __future__ import annotations
 
@@ -25,6 +31,37 @@ _EXPORTS = {
     "format_equations": "railgen.derivation.compare",
     "CREEP_LAWS": "railgen.derivation.creep",
     "saturated_forces_numeric": "railgen.derivation.creep",
+    # generated models
+    "load_model": "railgen.models",
+    "GeneratedModel": "railgen.models",
+    # statistical linearization and stability
+    "statlin": "railgen.solvers.statlin",
+    "StatisticalLinearization": "railgen.solvers.statlin",
+    "StatlinResult": "railgen.solvers.statlin",
+    "describing_gain": "railgen.solvers.describing",
+    "register_density": "railgen.solvers.describing",
+    "stability_sweep": "railgen.solvers.sweep",
+    "StabilitySweep": "railgen.solvers.sweep",
+    "least_damped_mode": "railgen.solvers.stability",
+    # time simulation
+    "simulate": "railgen.solvers.simulate",
+    "Simulation": "railgen.solvers.simulate",
+    "geometry_from_spec": "railgen.solvers.simulate",
+    "trace_statistics": "railgen.solvers.statistics",
+    # studies, sweeps, the report
+    "StudyResult": "railgen.solvers.studies",
+    "speed_sweep": "railgen.solvers.studies",
+    "profile_comparison": "railgen.solvers.studies",
+    "track_class_study": "railgen.solvers.studies",
+    "clearance_study": "railgen.solvers.studies",
+    "breakout_study": "railgen.solvers.studies",
+    "hardening_study": "railgen.solvers.studies",
+    "half_vs_full": "railgen.solvers.studies",
+    "levels_study": "railgen.solvers.studies",
+    "monte_carlo": "railgen.solvers.studies",
+    "sl_vs_simulation": "railgen.solvers.studies",
+    "run_cases": "railgen.solvers.parallel",
+    "reproduce": "railgen.report",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

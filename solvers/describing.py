@@ -76,7 +76,17 @@ def trapezoidal_density(a: float) -> Density:
 
 
 def register_density(d: Density) -> None:
-    """Add a density family to :data:`DENSITIES` (a user's own, or one of Section 5.3)."""
+    """Add a density family to :data:`DENSITIES` (a user's own, or one of Section 5.3).
+
+    Parameters
+    ----------
+    d : Density
+        Its ``name`` becomes the name the solvers accept as ``pdf``.
+
+    Returns
+    -------
+    None
+    """
     DENSITIES[d.name] = d
 
 

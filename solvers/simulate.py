@@ -264,6 +264,17 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
     (A.8.17), or a CSV file with columns dy [in], r_L, r_R [in], delta_L, delta_R, phi [rad] on any increasing grid
     (interpolated to the model's grid; it must cover it).  The Appendix D profiles (``heumann``, ``new_aar``) need
     the recovered geometries, which are not part of railgen yet: asking for them is an error that says so.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+        Gives the excursion grid and the nominal radius and contact angle.
+    spec : str
+
+    Returns
+    -------
+    (numpy.ndarray, str)
+        The table and a label of its source.
     """
     if spec in ("heumann", "new_aar"):
         raise ValueError(f"profile {spec!r}: the wheel/rail geometry recovered from Appendix D is not available yet "

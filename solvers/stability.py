@@ -34,8 +34,16 @@ def modes(M, C, K, names=None) -> dict:
 def least_damped_mode(m: dict) -> dict:
     """The oscillatory mode with the smallest damping ratio (or the rightmost real root if none oscillates).
 
-    Returns ``{real, imag, damping_ratio, frequency_hz, mode_shape}``; the mode shape gives each degree of freedom's
-    share (magnitude normalised to the largest, and phase in degrees).
+    Parameters
+    ----------
+    m : dict
+        The output of :func:`modes`.
+
+    Returns
+    -------
+    dict
+        ``{real, imag, damping_ratio, frequency_hz, mode_shape}``; the mode shape gives each degree of freedom's
+        share (magnitude normalised to the largest, and phase in degrees).
     """
     lam = m["eigenvalues"]
     finite = np.isfinite(lam)

@@ -91,7 +91,22 @@ def _batches(x, n_batches):
 
 
 def trace_statistics(x, alpha: float = 0.10, n_batches: int = 20) -> TraceStatistics:
-    """Mean and rms with batch-means confidence intervals (see the module docstring)."""
+    """Mean and rms with batch-means confidence intervals (see the module docstring).
+
+    Parameters
+    ----------
+    x : array_like
+        A stationary trace (transient removed).
+    alpha : float
+        1 - confidence level (0.10: 90 % intervals).
+    n_batches : int
+        Batches of the batch-means intervals.
+
+    Returns
+    -------
+    TraceStatistics
+        mean, rms (about the mean), their intervals, the peak |x| and the run test's verdict.
+    """
     x = np.asarray(x, dtype=float)
     B = _batches(x, n_batches)
     bm, bv = B.mean(axis=1), (B**2).mean(axis=1)

@@ -149,6 +149,10 @@ class EquivalentLinearization:
     (:class:`StatisticalLinearization`) and the validation oscillators (:mod:`railgen.solvers.oscillators`) share it.
     """
 
+    #: iterations without a new best residual after which the Anderson scheme gives up (and the thesis's scheme
+    #: continues from the best iterate)
+    stall_iterations = 20
+
     def case(self) -> dict:
         return {}
 
@@ -213,7 +217,7 @@ class EquivalentLinearization:
 
     def _iterate(self, sigma0, scheme):
         sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
-        self._best, best_res = sigma.copy(), np.inf
+        self._best, best_res, best_it, best_computed = sigma.copy(), np.inf, 0, sigma
         history, message = [], ""
         prev_s = prev_c = None
         anderson_x, anderson_f = [], []
@@ -231,7 +235,8 @@ class EquivalentLinearization:
             res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
             history.append(float(res))
             if res < best_res:
-                self._best, best_res = sigma.copy(), res
+                self._best, best_res, best_it = sigma.copy(), res, it
+                best_computed = computed
             elif it >= 12 and it % 4 == 0 and not self._stable(sigma):
                 message = ("no stationary solution: the equivalent linear system is unstable during the iteration "
                            f"(hunting; iteration {it})")
@@ -253,6 +258,16 @@ class EquivalentLinearization:
                 diff = np.clip(diff, -sigma, sigma)                                       # the listing's step bound
                 prev_s, prev_c = sigma, computed
                 sigma = sigma + eps * diff                                                # (4.26)
+            elif res > 2.0 * best_res:
+                # safeguard: an extrapolation that doubled the residual is dropped; restart from the best iterate
+                # with a plain damped step (Anderson near a fold of the SL map otherwise wanders)
+                anderson_x.clear()
+                anderson_f.clear()
+                if it - best_it > self.stall_iterations:
+                    message = f"did not converge: no progress in {self.stall_iterations} iterations (residual " \
+                              f"{best_res:.3g})"
+                    break
+                sigma = self._best * (best_computed / self._best) ** 0.5
             else:
                 sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
         else:

@@ -258,6 +258,17 @@ def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="
                        grid="dense", workers=None, scheduler=None, progress=None) -> StudyResult:
     """Least damped mode against speed for several wheel profiles (Section 6.2.1, Figures 6.2 and 6.3).
 
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    speeds_mph : sequence of float
+    profiles : sequence of str
+        Profiles with Appendix D tables (``heumann``, ``new_aar``).
+    pdf, track_class, grid
+        The case, as in :func:`speed_sweep`.
+    workers, scheduler, progress
+        Where the cases run (:func:`railgen.solvers.parallel.run_cases`).
+
     Returns
     -------
     StudyResult
@@ -279,6 +290,15 @@ def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="
 def breakout_study(model, speeds_mph, torques_lbin=(1.0e5, 1.0e4), profile="heumann", pdf="trapezoidal",
                    track_class=6, grid="dense", workers=None, scheduler=None, progress=None) -> StudyResult:
     """Critical speed against the centreplate breakout torque (Section 6.2.4: 100,000 and 10,000 lb-in).
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    speeds_mph : sequence of float
+    torques_lbin : sequence of float
+        Breakout torques [lb in], each positive.
+    profile, pdf, track_class, grid, workers, scheduler, progress
+        As in :func:`speed_sweep`.
 
     Returns
     -------
@@ -305,6 +325,15 @@ def breakout_study(model, speeds_mph, torques_lbin=(1.0e5, 1.0e4), profile="heum
 def hardening_study(model, speeds_mph, track_classes=(6, 4), profile="heumann", pdf="trapezoidal", grid="dense",
                     workers=None, scheduler=None, progress=None) -> StudyResult:
     """Critical speed with the hardening primary yaw spring and with a linear one of stiffness k_psi1 (6.2.2).
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    speeds_mph : sequence of float
+    track_classes : sequence of int
+        FRA classes, each swept with both springs.
+    profile, pdf, grid, workers, scheduler, progress
+        As in :func:`speed_sweep`.
 
     Returns
     -------
@@ -413,6 +442,15 @@ def track_class_study(model, speed_mph=60.0, track_classes=(6, 5, 4), profile="h
     The summary compares the ratio of mean-square truck accelerations with the ratio of the roughness parameters
     A_a, which a linear model would give exactly.
 
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    speed_mph : float
+    track_classes : sequence of int
+        The first is the reference of the ratios.
+    profile, pdf, grid, workers, scheduler, progress
+        As in :func:`speed_sweep`.
+
     Returns
     -------
     StudyResult
@@ -445,6 +483,13 @@ def half_vs_full(half, full, speed_mph=95.0, profile="new_aar", pdf="trapezoidal
     Rows: excursions and lateral primary strokes of axles 1-3 (front truck; the full carbody's rear truck 4-6),
     the carbody and truck lateral accelerations [g]; columns half, full front, full rear and the differences in %
     relative to the half carbody.  The summary gives each model's least damped mode.
+
+    Parameters
+    ----------
+    half, full : railgen.models.GeneratedModel
+        The two variants of one description.
+    speed_mph, profile, pdf, track_class, grid, workers, scheduler, progress
+        The case, as in :func:`speed_sweep`.
 
     Returns
     -------
@@ -491,6 +536,18 @@ def monte_carlo(model, geometry, seeds=(0, 1, 2, 3), speed_mph=40.0, track_class
                 progress=None) -> StudyResult:
     """Simulations on several track realizations (one per seed) and the spread of their statistics.
 
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : numpy.ndarray
+        Wheel/rail table on the model's grid.
+    seeds : sequence of int
+        One realization per seed (at least one).
+    speed_mph, track_class, duration_s, dt, transient_s, parameters
+        As in :func:`railgen.solvers.simulate.simulate`; ``transient_s`` is dropped before the statistics.
+    workers, scheduler, progress
+        Where the simulations run (:func:`railgen.solvers.parallel.run_cases`).
+
     Returns
     -------
     StudyResult
@@ -532,6 +589,20 @@ def sl_vs_simulation(model, geometry, speed_mph=40.0, profile="heumann", pdfs=("
 
     The simulation runs the nonlinear model on ``geometry`` (the wheel/rail table) and the SL uses the describing
     tables of ``profile`` (Appendix D); both are the same wheel/rail pair when ``geometry`` is the recovered one.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : numpy.ndarray
+        Wheel/rail table of the simulation.
+    speed_mph, profile, track_class, grid
+        The SL case.
+    pdfs : sequence of str
+        The densities of the SL runs.
+    duration_s, seeds, dt, transient_s
+        The simulations (their rms pooled over the seeds).
+    workers, scheduler, progress
+        Where the cases run.
 
     Returns
     -------

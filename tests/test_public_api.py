@@ -14,7 +14,10 @@ def test_exports_resolve_and_are_documented():
 
 
 def test_functions_have_numpydoc_sections():
-    for name in ("derive", "diff_levels", "format_equations", "saturated_forces_numeric"):
+    import inspect
+    functions = [n for n in railgen.__all__ if inspect.isfunction(getattr(railgen, n))]
+    assert len(functions) >= 20
+    for name in functions:
         doc = getattr(railgen, name).__doc__
         assert "Parameters\n" in doc and "Returns\n" in doc, name
 
