@@ -76,51 +76,113 @@ def _indices(model):
 
 
 def _step_function(model, p, V, table, dt, flange):
+    """One RK4 step (half steps on the flange) with the centreplate Coulomb friction as a stick/slip constraint.
+
+    The friction torque of bolster b acts on the rates as s_b D_b: D_b is the rhs effect of the full breakout torque
+    at a positive relative yaw rate (measured once on the rhs) and s_b in [-1, 1] its share.  At the start of each
+    step every bolster is either
+
+    * stuck (relative rate zero) and held: the torque needed to keep the relative acceleration zero,
+      s* = a_rel / F_b (F_b the relative deceleration by the full torque; the bolsters' small coupling through the
+      carbody by a few Jacobi sweeps), is within the breakout, |s*| <= 1.  The step is integrated with s = s*(x) in
+      every RK4 stage, so the bolster moves with the carbody (the thesis's lock below breakout);
+    * or slipping (relative rate nonzero, or stuck but |s*| > 1: breakaway), with s = sign of its relative rate
+      (or of s* at breakaway): the Coulomb torque.  If the relative rate reverses within the step, the friction
+      stops it there: the overshoot is taken out (rate set to zero by the impulse along D_b) and it sticks.
+
+    Stick and slip phases are integrated at RK4 accuracy; only the switching instants are resolved to the step.
+    """
     import casadi as ca
     n, lateral, bolsters = _indices(model)
     m = len(model.manifest["inputs"]) // 2
     rhs = model.rhs                  # interpreted SX here: the whole step is compiled to C below
     x = ca.MX.sym("x", 2 * n)
     U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
-    P, G = ca.DM(p), ca.DM(table)
+    p_free = np.array(p, dtype=float)
+    for _, _, breakout in bolsters:
+        p_free[model.parameter_names.index(breakout)] = 0.0
+    D, rel_rows = [], []
+    for b, c, breakout in bolsters:
+        k = model.parameter_names.index(breakout)
+        probe = np.zeros(2 * n)
+        probe[b] = 1e-6
+        p_one = p_free.copy()
+        p_one[k] = p[k]
+        D.append(np.array(rhs(probe, np.zeros(2 * m), p_one, V, table)).ravel()
+                 - np.array(rhs(probe, np.zeros(2 * m), p_free, V, table)).ravel())
+        row = np.zeros(2 * n)
+        row[b] = 1.0
+        if c is not None:
+            row[c] = -1.0
+        rel_rows.append(row)
+    # G[i, j]: the relative deceleration of bolster i by the full torque of bolster j
+    G = -np.array([[r @ d for d in D] for r in rel_rows]).reshape(len(bolsters), len(bolsters))
+    for i, (_, _, breakout) in enumerate(bolsters):
+        if not G[i, i] > 0:
+            raise ValueError(f"the centreplate friction ({breakout}) does not oppose the bolster's relative rate in "
+                             "the model's rhs")
+    P, Gt = ca.DM(p_free), ca.DM(table)
+    R = ca.DM(np.array(rel_rows).reshape(len(bolsters), 2 * n))
+    Dm = ca.DM(np.array(D).T.reshape(2 * n, len(bolsters)))
+    nb = len(bolsters)
 
-    def f(xx, uu, pp=P):
-        return rhs(xx, uu, pp, V, G)
+    def f_free(xx, uu):
+        return rhs(xx, uu, P, V, Gt)
 
-    def rk4(x0, u0, um, u1, h):
-        k1 = f(x0, u0)
+    def hold_share(a_free, slip_share, stuck):
+        """s for the stuck bolsters (relative acceleration zero), given the slipping ones' shares."""
+        a_rel = ca.mtimes(R, a_free)
+        s_ = ca.if_else(stuck, ca.DM.zeros(nb), slip_share)
+        for _ in range(3 if nb > 1 else 1):
+            sj = []
+            for i in range(nb):
+                others = sum(G[i, j] * s_[j] for j in range(nb) if j != i)
+                sj.append(ca.if_else(stuck[i], (a_rel[i] - others) / G[i, i], slip_share[i]))
+            s_ = ca.vertcat(*sj)
+        return s_
+
+    rel0 = ca.mtimes(R, x) if nb else None
+    k1_free = f_free(x, U[:, 0])
+    if nb:
+        zero = ca.fabs(rel0) <= 1e-12
+        s_star = hold_share(k1_free, ca.DM.zeros(nb), zero)
+        stuck = ca.logic_and(zero, ca.fabs(s_star) <= 1)
+        direction = ca.if_else(zero, ca.sign(s_star), ca.sign(rel0))
+    else:
+        stuck = direction = None
+
+    def f(xx, uu, a_free=None):
+        a = f_free(xx, uu) if a_free is None else a_free
+        if not nb:
+            return a
+        return a + ca.mtimes(Dm, hold_share(a, direction, stuck))
+
+    def rk4(x0, u0, um, u1, h, k1=None):
+        k1 = f(x0, u0) if k1 is None else k1
         k2 = f(x0 + h / 2 * k1, um)
         k3 = f(x0 + h / 2 * k2, um)
         k4 = f(x0 + h * k3, u1)
         return x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-    one = rk4(x, U[:, 0], U[:, 2], U[:, 4], dt)
-    half = rk4(rk4(x, U[:, 0], U[:, 1], U[:, 2], dt / 2), U[:, 2], U[:, 3], U[:, 4], dt / 2)
+    k1 = f(x, U[:, 0], k1_free)
+    one = rk4(x, U[:, 0], U[:, 2], U[:, 4], dt, k1)
+    half = rk4(rk4(x, U[:, 0], U[:, 1], U[:, 2], dt / 2, k1), U[:, 2], U[:, 3], U[:, 4], dt / 2)
     excursion = ca.vertcat(*[x[lateral[i]] - U[i, 0] for i in range(m)])
     on_flange = ca.mmax(ca.fabs(excursion)) > flange
     x_next = ca.if_else(on_flange, half, one, True)
-    stuck = ca.MX(0)
-    for b, c, breakout in bolsters:
-        # the friction's share of the bolster's acceleration, T_cp / I_b: constant, measured once on the rhs
-        k = model.parameter_names.index(breakout)
-        probe = np.zeros(2 * n)
-        probe[b] = 1e-6
-        p0 = np.array(p, dtype=float)
-        p0[k] = 0.0
-        a_f = np.array(rhs(probe, np.zeros(2 * m), p, V, table)).ravel()[b]
-        a_0 = np.array(rhs(probe, np.zeros(2 * m), p0, V, table)).ravel()[b]
-        friction = abs(a_f - a_0)
-        rel0 = x[b] - (x[c] if c is not None else 0)
-        rel1 = x_next[b] - (x_next[c] if c is not None else 0)
-        locked = ca.MX(x_next)
-        locked[b] = x_next[c] if c is not None else 0
-        # with the relative rate zero the friction term vanishes: the rhs gives the bolster's acceleration without it
-        a_lock = f(locked, U[:, 4])
-        a_rel = a_lock[b] - (a_lock[c] if c is not None else 0)
-        hold = ca.if_else(rel0 * rel1 <= 0, ca.fabs(a_rel) <= friction, 0, True)
-        x_next = ca.if_else(hold, locked, x_next, True)
-        stuck = stuck + hold
-    return ca.Function("rk4_step", [x, U], [x_next, stuck], ["x", "u"], ["x_next", "stuck"])
+    if not nb:
+        return ca.Function("rk4_step", [x, U], [x_next, ca.MX(0)], ["x", "u"], ["x_next", "stuck"])
+    # a stuck bolster ends the step at zero relative rate (to round-off: made exact); a slipping one whose rate
+    # reversed is stopped by the friction: the impulse along D that zeroes its relative rate
+    rel1 = ca.mtimes(R, x_next)
+    stop = ca.logic_or(stuck, rel1 * direction < 0)
+    # the impulses of the stopping bolsters together (they couple through the carbody): G_SS c_S = rel1_S
+    c_ = ca.DM.zeros(nb)
+    for _ in range(3 if nb > 1 else 1):
+        c_ = ca.vertcat(*[ca.if_else(stop[i], (rel1[i] - sum(G[i, j] * c_[j] for j in range(nb) if j != i))
+                                     / G[i, i], 0) for i in range(nb)])
+    x_next = x_next + ca.mtimes(Dm, c_)
+    return ca.Function("rk4_step", [x, U], [x_next, ca.sum1(stuck)], ["x", "u"], ["x_next", "stuck"])
 
 
 def _cvodes_function(model, p, V, table, h, m):
@@ -205,8 +267,14 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
         import hashlib
         from railgen.models import compile_function
+        import inspect
+        # the key: this case's numbers, the model's rhs and the step's own code (a changed step never reuses a
+        # library built from an older one)
+        code = (inspect.getsource(_step_function) + inspect.getsource(_indices)
+                + model.manifest["functions"]["rhs"]["sha256"]).encode()
         case = hashlib.sha256(np.concatenate([np.asarray(p, float), [V, dt, flange_clearance],
-                                              np.asarray(geometry, float).ravel()]).tobytes()).hexdigest()[:16]
+                                              np.asarray(geometry, float).ravel()]).tobytes() + code
+                              ).hexdigest()[:16]
         flat = compile_function(flat, f"{model.name}-{model.manifest['key'][:12]}-step-{case}")
         # chunks of steps: one mapaccum Function built once and called per chunk (not per step)
         chunk = min(n_steps, 2000)

@@ -88,3 +88,21 @@ def test_cvodes_refuses_coulomb_friction():
     m = load_model("sdp40_half_thesis")
     with pytest.raises(ValueError, match="without Coulomb friction"):
         simulate(m, linear_geometry_table(m, 0.1, 2.5, 0.04), 40, 6, 1.0, method="cvodes")
+
+
+def test_stick_slip_converges_as_the_step_shrinks():
+    """The centreplate treatment (stick as a constraint integrated by RK4, slip as Coulomb torque, reversal
+    stopped by the friction impulse) gives the same statistics at 1 and 2 ms steps (the previous projection-only
+    treatment moved the excursion rms by 3 % per halving).  Full carbody: two bolsters coupled by the carbody."""
+    m = load_model("sdp40_full_thesis")
+    table = linear_geometry_table(m, 0.1, 2.5, 0.04)
+    a = simulate(m, table, 40, 6, 12.0, seed=1, dt=0.001, save_every=1)
+    b = simulate(m, table, 40, 6, 12.0, seed=1, dt=0.002, save_every=1)
+    for k in ("excursion_1", "excursion_4", "bolster_yaw_rate_1", "bolster_yaw_rate_2"):
+        ra, rb = np.std(a.z[k][2000:]), np.std(b.z[k][1000:])
+        assert abs(ra / rb - 1) < 0.01, (k, ra, rb)
+    assert abs(a.stuck_fraction - b.stuck_fraction) < 0.01
+    # while stuck, a bolster yaws with the carbody exactly
+    i_b, i_c = m.states.index("psi_b1_dot"), m.states.index("psi_c_dot")
+    locked = a.states[:, i_b] == a.states[:, i_c]
+    assert 0.5 < locked.mean() and abs(locked.mean() - a.stuck_fraction) < 0.05
