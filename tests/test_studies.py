@@ -120,7 +120,7 @@ def test_monte_carlo_rows_are_the_simulations_and_dask_matches_local():
     spread = next(s for s in local.summary if s["quantity"] == "excursion_1")
     vals = [r["rms"] for r in local.table if r["quantity"] == "excursion_1"]
     assert spread["rms_std"] == pytest.approx(np.std(vals, ddof=1))
-    distributed = pytest.importorskip("distributed")
+    import distributed
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
         dask = S.monte_carlo(HALF, g, (0, 1), 40.0, 6, duration_s=8.0, transient_s=2.0, scheduler=c)
         sweep_d = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", scheduler=c)
@@ -168,7 +168,6 @@ def test_run_cases_orders_results_and_rejects_bad_workers():
 
 
 def test_unreachable_scheduler_fails_fast():
-    pytest.importorskip("distributed")
     with pytest.raises(SchedulerError, match="cannot be reached"):
         run_cases(abs, [1], scheduler="tcp://127.0.0.1:9", timeout=2.0)
 
