@@ -211,3 +211,35 @@ def test_reproduce_quick_writes_the_report(tmp_path):
     assert f"{ref.rms['excursion_1']:.5g}" in text
     for f in d["figures"]:
         assert (tmp_path / f).exists() or __import__("pathlib").Path(f).exists()
+
+
+CLI_CASES = {
+    "speed-sweep": ["--speeds-mph", "50:70:10"],
+    "profiles": ["--speeds-mph", "80:100:10", "--profiles", "new_aar"],
+    "track-classes": ["--speed-mph", "60", "--track-classes", "6,4"],
+    "breakout": ["--speeds-mph", "50:70:10", "--torques", "1e4"],
+    "hardening": ["--speeds-mph", "50:70:10", "--track-classes", "6"],
+    "half-vs-full": ["--speed-mph", "70", "--profile", "new_aar"],
+    "monte-carlo": ["--geometry", "linear:0.1,2.5,0.04", "--seeds", "0,1", "--duration", "6"],
+    "sl-vs-simulation": ["--geometry", "linear:0.1,2.5,0.04", "--duration", "6", "--pdfs", "gaussian"],
+}
+
+
+@pytest.mark.parametrize("study", sorted(CLI_CASES))
+def test_every_study_runs_from_the_cli(study, tmp_path):
+    r = _railgen("study", study, *CLI_CASES[study], "--thesis-grid", "--workers", "1", "--json",
+                 "--out", str(tmp_path), "--plot", str(tmp_path / "fig"))
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["table"] and "NaN" not in r.stdout
+    assert (tmp_path / f"{d['name']}.csv").read_text().count("\n") == len(d["table"]) + 1
+    assert any(str(w).endswith(".png") for w in d["written"])
+
+
+def test_levels_study_from_the_cli(tmp_path):
+    r = _railgen("study", "levels", "--levels", "thesis,small_angle", "--creep-laws", "linear_kalker",
+                 "--duration", "6", "--speeds-mph", "2:14:4", "--models-dir", str(tmp_path), "--workers", "1",
+                 "--json")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert [s["level"] for s in d["summary"]] == ["thesis", "small_angle"]
