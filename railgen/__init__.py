@@ -12,6 +12,8 @@ commands never pay for sympy:
 * :func:`statlin`, :func:`stability_sweep`, :func:`least_damped_mode` -- statistical linearization (Chapter 4)
   and eigen-stability;
 * :func:`simulate`, :func:`trace_statistics` -- the time-domain simulation (Chapter 3) and its statistics;
+* :func:`read_profile`, :func:`contact_geometry`, :func:`geometry_table`, :func:`conicity_report` -- wheel/rail
+  contact geometry from profile curves and the EN 15302 equivalent conicity;
 * the studies of Chapter 6 (:func:`speed_sweep`, :func:`profile_comparison`, ...), :func:`run_cases` (local or Dask
   parallel cases) and :func:`reproduce` (the report of ``railgen reproduce``).
 """
@@ -48,6 +50,12 @@ _EXPORTS = {
     "Simulation": "railgen.solvers.simulate",
     "geometry_from_spec": "railgen.solvers.simulate",
     "trace_statistics": "railgen.solvers.statistics",
+    # wheel/rail contact geometry from profiles, EN 15302 equivalent conicity
+    "read_profile": "railgen.solvers.profile_contact",
+    "contact_geometry": "railgen.solvers.profile_contact",
+    "geometry_table": "railgen.solvers.profile_contact",
+    "equivalent_conicity": "railgen.solvers.conicity",
+    "conicity_report": "railgen.solvers.conicity",
     # studies, sweeps, the report
     "StudyResult": "railgen.solvers.studies",
     "speed_sweep": "railgen.solvers.studies",

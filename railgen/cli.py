@@ -162,9 +162,13 @@ def _model_for(vehicle: str):
         raise CLIError(str(exc)) from None
 
 
-def _sl_options(args) -> dict:
-    return {"profile": args.profile, "pdf": args.pdf, "track_class": args.track_class,
-            "grid": "thesis" if args.thesis_grid else "dense", "scheme": args.scheme}
+def _sl_options(args, model=None) -> dict:
+    o = {"profile": args.profile, "pdf": args.pdf, "track_class": args.track_class,
+         "grid": "thesis" if args.thesis_grid else "dense", "scheme": args.scheme}
+    if getattr(args, "geometry", None):
+        from .solvers.simulate import geometry_from_spec
+        o["geometry"], _ = geometry_from_spec(model, args.geometry)
+    return o
 
 
 def _run_case(args, solve):
@@ -176,6 +180,8 @@ def _run_case(args, solve):
         raise CLIError(str(exc)) from None
     out = result.to_dict()
     out["inputs"]["vehicle"] = args.vehicle
+    if getattr(args, "geometry", None):
+        out["inputs"]["geometry"] = args.geometry
     if args.json:
         print(json.dumps(_json_safe(out), indent=2))
     return model, result, out
@@ -184,9 +190,9 @@ def _run_case(args, solve):
 def _cmd_statlin(args: argparse.Namespace) -> int:
     from .solvers.statlin import statlin
 
-    model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, **_sl_options(args)))
+    model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, **_sl_options(args, m)))
     if not args.json:
-        print(f"{model.name}: {args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
+        print(f"{model.name}: {args.geometry or args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
               f"{res.message} after {res.iterations} iterations")
         for k, v in res.rms.items():
             print(f"  rms {k:22s} {v:.5g}")
@@ -214,7 +220,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     from .solvers.sweep import stability_sweep
 
     speeds = _speed_range(args.speeds_mph)
-    _, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args)))
+    _, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args, m)))
     if not args.json:
         for v, r in zip(sw.speeds_mph, sw.least_damped):
             flag = " (another mode is now the least damped)" if r["mode_change"] else ""
@@ -307,6 +313,8 @@ def _add_case_options(p, speed: bool):
     p.add_argument("--track-class", type=int, default=6, help="FRA class 1-6 (default 6)")
     p.add_argument("--thesis-grid", action="store_true", help="0.4-10 Hz, 50 log points, trapezoidal (Chapter 5)")
     p.add_argument("--scheme", default="anderson", help="anderson (default) or thesis ((4.26)-(4.27))")
+    p.add_argument("--geometry", help="a wheel/rail geometry whose describing functions replace the Appendix D "
+                   "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
     p.add_argument("--json", action="store_true")
     if speed:
         p.add_argument("--speed-mph", type=float, required=True)
@@ -383,6 +391,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     from ._cli_studies import add_parsers
     add_parsers(sub)
+    from ._cli_conicity import add_conicity_parser
+    add_conicity_parser(sub)
 
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)

@@ -325,11 +325,31 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))) / n_bolsters)
 
 
+def _profile_pair(model, spec: str):
+    """``pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]]``: the rigid contact of a wheel and rail profile (files or bundled
+    names), with the flange region beyond flange climb continued (radii and roll linearly, contact angles held)."""
+    from .profile_contact import geometry_table
+    parts = [p.strip() for p in spec.split(":", 1)[1].split(",")]
+    if len(parts) < 2 or len(parts) > 4 or not all(parts):
+        raise ValueError(f"profile {spec!r}: expected pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]]")
+    opts = {}
+    try:
+        if len(parts) > 2:
+            opts["gauge_mm"] = float(parts[2])
+        if len(parts) > 3:
+            opts["rolling_radius_mm"] = float(parts[3])
+    except ValueError:
+        raise ValueError(f"profile {spec!r}: the gauge and rolling radius must be numbers [mm]") from None
+    t = geometry_table(parts[0], parts[0], parts[1], model.geometry_grid(), extend="flange", **opts)
+    return np.asarray(t.table, float), spec
+
+
 def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
     """A geometry table from a command-line specification.
 
     ``conical:LAMBDA`` (A.8.20: linear radii, equal contact angles, roll a1 = lambda), ``linear:LAMBDA,DELTA,A1``
-    (A.8.17), or a CSV file with columns dy [in], r_L, r_R [in], delta_L, delta_R, phi [rad] on any increasing grid
+    (A.8.17), ``pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]]`` (a wheel and a rail profile, files or bundled names such as
+    RUIC519A and SUIC519A, by :func:`railgen.solvers.profile_contact.geometry_table`), or a CSV file with columns dy [in], r_L, r_R [in], delta_L, delta_R, phi [rad] on any increasing grid
     (interpolated to the model's grid; it must cover it).  The Appendix D profiles (``heumann``, ``new_aar``) need
     the recovered geometries, which are not part of railgen yet: asking for them is an error that says so.
 
@@ -348,6 +368,8 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
         raise ValueError(f"profile {spec!r}: the wheel/rail geometry recovered from Appendix D is not available yet "
                          "(only its describing-function tables are); use conical:LAMBDA, linear:LAMBDA,DELTA,A1 "
                          "or a geometry CSV file")
+    if spec.startswith("pair:"):
+        return _profile_pair(model, spec)
     if spec.startswith("conical:"):
         lam = float(spec.split(":", 1)[1])
         return linear_geometry_table(model, lam, 0.0, lam), spec
@@ -360,7 +382,7 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
     from pathlib import Path
     path = Path(spec)
     if not path.exists():
-        raise ValueError(f"unknown profile {spec!r}: not heumann/new_aar, conical:..., linear:... or a file")
+        raise ValueError(f"unknown profile {spec!r}: not heumann/new_aar, conical:..., linear:..., pair:WHEEL,RAIL or a file")
     try:
         data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
     except ValueError as exc:
