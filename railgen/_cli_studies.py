@@ -118,6 +118,11 @@ def cmd_study(args) -> int:
     if args.csv:
         res.to_csv(args.csv)
         written.append(args.csv)
+    if args.netcdf:
+        try:
+            written.append(res.to_netcdf(args.netcdf))
+        except ImportError as exc:
+            raise CLIError(str(exc)) from None
     if args.plot:
         written += [str(p) for p in res.plot(args.plot)]
     if args.json:
@@ -182,6 +187,7 @@ def add_parsers(sub) -> None:
     _parallel_options(s)
     s.add_argument("--out", help="folder for <study>.csv and <study>.json")
     s.add_argument("--csv", help="write the table as CSV to this file")
+    s.add_argument("--netcdf", help="write the table as NetCDF (the (case, speed) grid for sweeps; needs xarray)")
     s.add_argument("--plot", help="folder for the figures (PNG and SVG)")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_study)

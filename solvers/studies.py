@@ -89,14 +89,40 @@ class StudyResult:
         return text
 
     def to_xarray(self):
-        """The table as an ``xarray.Dataset`` indexed by its row number (with the case columns as coordinates)."""
+        """The table as an ``xarray.Dataset``: on the grid (case, speed_mph) for sweeps, else by row number."""
         try:
             import xarray as xr
         except ImportError:
             raise ImportError("to_xarray needs xarray: pip install xarray (or railgen[test])") from None
         cols = list(self.table[0]) if self.table else []
-        data = {c: ("row", np.array([r[c] if r[c] is not None else np.nan for r in self.table])) for c in cols}
-        return xr.Dataset(data, attrs={"study": self.name, "inputs": json.dumps(_json_ready(self.inputs))})
+        attrs = {"study": self.name, "inputs": json.dumps(_json_ready(self.inputs))}
+
+        def num(v):
+            return np.nan if v is None else float(v)
+
+        if "case" in cols and "speed_mph" in cols:
+            cases = list(dict.fromkeys(r["case"] for r in self.table))
+            speeds = sorted({r["speed_mph"] for r in self.table})
+            data = {}
+            for c in cols:
+                if c in ("case", "speed_mph"):
+                    continue
+                grid = np.full((len(cases), len(speeds)), np.nan)
+                for r in self.table:
+                    grid[cases.index(r["case"]), speeds.index(r["speed_mph"])] = num(r[c])
+                data[c] = (("case", "speed_mph"), grid)
+            return xr.Dataset(data, coords={"case": [str(c) for c in cases], "speed_mph": speeds}, attrs=attrs)
+        data = {}
+        for c in cols:
+            vals = [r[c] for r in self.table]
+            data[c] = ("row", np.array([str(v) for v in vals]) if any(isinstance(v, str) for v in vals)
+                       else np.array([num(v) for v in vals]))
+        return xr.Dataset(data, attrs=attrs)
+
+    def to_netcdf(self, path) -> str:
+        """Write :meth:`to_xarray` as NetCDF (needs xarray; scipy provides the NetCDF-3 writer)."""
+        self.to_xarray().to_netcdf(path)
+        return str(path)
 
     def save(self, folder) -> list:
         """Write ``<name>.csv`` and ``<name>.json`` (with the curves) to ``folder``; returns the paths."""

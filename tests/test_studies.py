@@ -243,3 +243,15 @@ def test_levels_study_from_the_cli(tmp_path):
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert [s["level"] for s in d["summary"]] == ["thesis", "small_angle"]
+
+
+def test_sweep_study_as_an_xarray_grid_and_netcdf(tmp_path):
+    import xarray as xr
+    st = S.breakout_study(HALF, SPEEDS, (1.0e5, 1.0e4), "heumann", "trapezoidal", 6, "thesis", workers=1)
+    ds = st.to_xarray()
+    assert ds["damping_ratio"].shape == (2, 3)
+    row = next(r for r in st.table if r["case"] == "T = 10000 lb-in" and r["speed_mph"] == 50.0)
+    assert float(ds["damping_ratio"].sel(case="T = 10000 lb-in", speed_mph=50.0)) == row["damping_ratio"]
+    back = xr.open_dataset(st.to_netcdf(tmp_path / "b.nc"))
+    assert np.allclose(back["damping_ratio"].values, ds["damping_ratio"].values, equal_nan=True)
+    back.close()
