@@ -114,7 +114,9 @@ def test_bad_inputs():
 
 #: amplitudes outside the narrow Annex F band when Delta r comes from this code's contact search: E3 only, from the
 #: 0.004 mm early flange-root jump of wheel H (2.5-2.7 mm) and its flange jump 0.1 mm early (6.7 mm, by 0.0003);
-#: all of them are inside the wider band (columns 5-6)
+#: all of them are inside the wider band (columns 5-6).  Placing the flange 5 um later (e.g. taping lines 1499.99 mm)
+#: brings E3 inside everywhere but puts E2 outside at 3.0 mm (wheel B's jump then passes 3.0 mm): see
+#: test_profile_contact.test_flange_root_jumps
 OUTSIDE_NARROW = {3: [2.5, 2.6, 2.7, 6.7]}
 
 

@@ -131,7 +131,14 @@ def test_en15302_delta_r_functions(k):
 @needs_ref
 def test_flange_root_jumps():
     """The jump of the contact to the flange root: wheels B, I inside the reference's 0.1 mm interval; wheel H
-    0.004 mm before it (the reference jumps between 2.5 and 2.6 mm, here at 2.496 mm)."""
+    0.004 mm before it (the reference jumps between 2.5 and 2.6 mm, here at 2.496 mm).
+
+    Any change of the placement (gauge, gauge point, taping lines, rail inclination) moves all jumps alike (a tilt of
+    1e-4 rad by 0.016-0.018 mm, B the most), and the interpolation (linear, cubic, pchip, Akima), the sampling (rail
+    points, wheel points, 0.001-0.02 mm) or a smoothing of the profiles by 0.1 um move them by at most 0.002 mm (B
+    more than H): B at 2.9985 mm may move 0.0015 mm later, H needs 0.0045 mm (its flange jump at 6.698 mm 0.002 mm),
+    so no convention puts both inside (2 um later, taping lines 1499.996 mm, already puts E2 out of the narrow band
+    at 3.0 mm)."""
     def jump(w, lo, hi, base):
         y = np.linspace(lo, hi, 201)
         g = contact_geometry(f"RUIC519{w}", "SUIC519A", y, include_roll=False)
