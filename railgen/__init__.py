@@ -56,6 +56,8 @@ _EXPORTS = {
     "geometry_table": "railgen.solvers.profile_contact",
     "equivalent_conicity": "railgen.solvers.conicity",
     "conicity_report": "railgen.solvers.conicity",
+    "recover_geometry": "railgen.solvers.geometry_recovery",
+    "load_geometry": "railgen.solvers.geometry_recovery",
     # studies, sweeps, the report
     "StudyResult": "railgen.solvers.studies",
     "speed_sweep": "railgen.solvers.studies",

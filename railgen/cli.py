@@ -368,7 +368,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="RK4 integration of the nonlinear model (Chapter 3), statistics with 90% "
                         "confidence intervals; --save writes the traces and spectra.")
     si.add_argument("--vehicle", default="half", help="half (default) or full")
-    si.add_argument("--profile", default="conical:0.05", help="conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table "
+    si.add_argument("--profile", default="conical:0.05", help="heumann or new_aar (recovered from Appendix D), "
+                    "pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table "
                     "(dy, r_L, r_R, delta_L, delta_R, phi)")
     si.add_argument("--speed-mph", type=float, required=True)
     si.add_argument("--track-class", type=int, default=6)

@@ -350,8 +350,8 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
     ``conical:LAMBDA`` (A.8.20: linear radii, equal contact angles, roll a1 = lambda), ``linear:LAMBDA,DELTA,A1``
     (A.8.17), ``pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]]`` (a wheel and a rail profile, files or bundled names such as
     RUIC519A and SUIC519A, by :func:`railgen.solvers.profile_contact.geometry_table`), or a CSV file with columns dy [in], r_L, r_R [in], delta_L, delta_R, phi [rad] on any increasing grid
-    (interpolated to the model's grid; it must cover it).  The Appendix D profiles (``heumann``, ``new_aar``) need
-    the recovered geometries, which are not part of railgen yet: asking for them is an error that says so.
+    (interpolated to the model's grid; it must cover it).  ``heumann`` and ``new_aar`` are the geometries recovered
+    from the Appendix D tables (:mod:`railgen.solvers.geometry_recovery`, shipped as package data).
 
     Parameters
     ----------
@@ -365,9 +365,8 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
         The table and a label of its source.
     """
     if spec in ("heumann", "new_aar"):
-        raise ValueError(f"profile {spec!r}: the wheel/rail geometry recovered from Appendix D is not available yet "
-                         "(only its describing-function tables are); use conical:LAMBDA, linear:LAMBDA,DELTA,A1 "
-                         "or a geometry CSV file")
+        from .geometry_recovery import load_geometry
+        return load_geometry(spec, model), f"{spec} (recovered from Appendix D)"
     if spec.startswith("pair:"):
         return _profile_pair(model, spec)
     if spec.startswith("conical:"):

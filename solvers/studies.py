@@ -189,7 +189,7 @@ def _simulate_task(case):
         s = trace_statistics(x)
         out["stats"][k] = {"rms": s.rms, "rms_ci": list(s.rms_ci), "mean": s.mean, "peak": s.peak,
                            "stationary": bool(s.stationary)}
-        f, S, lo, hi = psd(x, 1.0 / dt, average=4)
+        f, S, lo, hi = psd(x, 1.0 / dt, segment_s=min(10.24, len(x) * dt / 4), average=2)   # ~0.2 Hz bins
         keep = (f > 0) & (f <= 15.0)
         out["psd"][k] = {"frequency_hz": f[keep], "psd": S[keep], "lower90": lo[keep], "upper90": hi[keep]}
         centres, dens, _ = histogram_pdf(x)
