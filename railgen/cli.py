@@ -191,6 +191,15 @@ def _cmd_statlin(args: argparse.Namespace) -> int:
     from .solvers.statlin import statlin
 
     model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, **_sl_options(args, m)))
+    if args.plot and res.converged:
+        from .plots import plot_acceleration_psd, plot_psd_comparison
+        psd = {k: {"simulation": None, args.pdf: {"frequency_hz": res.frequencies_hz, "psd": v}}
+               for k, v in res.psd.items()}
+        written = plot_psd_comparison(psd, args.plot, "statlin_psd")
+        written += plot_acceleration_psd({args.pdf: {"frequency_hz": res.frequencies_hz, **res.acceleration_psd_g}},
+                                         args.plot, "statlin_acceleration_psd")
+        if not args.json:
+            print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
         print(f"{model.name}: {args.geometry or args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
               f"{res.message} after {res.iterations} iterations")
@@ -220,11 +229,24 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     from .solvers.sweep import stability_sweep
 
     speeds = _speed_range(args.speeds_mph)
-    _, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args, m)))
+    model, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args, m)))
+    if args.plot:
+        from .plots import plot_least_damped, plot_mode_shape, plot_root_locus
+        from .solvers.studies import sweep_curves
+        c = {model.name: sweep_curves(sw)}
+        written = plot_least_damped(c, args.plot) + plot_root_locus(c, args.plot)
+        if c[model.name]["mode_shape"]:
+            written += plot_mode_shape(c[model.name]["mode_shape"], args.plot)
+        if not args.json:
+            print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
         for v, r in zip(sw.speeds_mph, sw.least_damped):
+            if r["frequency_hz"] is None:
+                print(f"  {v:6.1f} mph: {r['message']}")
+                continue
             flag = " (another mode is now the least damped)" if r["mode_change"] else ""
-            print(f"  {v:6.1f} mph: {r['frequency_hz']:.3f} Hz, damping ratio {r['damping_ratio']:+.4f}{flag}")
+            note = "" if r["converged"] else f"  [{r['message']}]"
+            print(f"  {v:6.1f} mph: {r['frequency_hz']:.3f} Hz, damping ratio {r['damping_ratio']:+.4f}{flag}{note}")
         crit = sw.critical_speed_mph
         print(f"critical speed: {crit:.2f} mph" if crit is not None else "no critical speed in the range")
     return 0
@@ -269,6 +291,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         (folder / "spectra.json").write_text(json.dumps(spectra))
         (folder / "summary.json").write_text(json.dumps(_json_safe(out), indent=2))
         out["saved"] = str(folder)
+    if args.plot:
+        from .plots import plot_pdf_comparison, plot_psd_comparison
+        from .solvers.statistics import histogram_pdf
+        from .solvers.statlin import StatisticalLinearization
+        psds, pdfs = {}, {}
+        for k, v in sim.z.items():
+            x = v[start:]
+            f, S, lo, hi = psd(x, 1.0 / dt, segment_s=min(10.24, len(x) * dt / 4), average=2)
+            keep = (f > 0) & (f <= 15.0)
+            psds[k] = {"simulation": {"frequency_hz": f[keep], "psd": S[keep], "lower90": lo[keep],
+                                      "upper90": hi[keep]}}
+            c, h, _ = histogram_pdf(x)
+            pdfs[k] = {"simulation": {"x": c, "density": h}, "rms": stats_[k].rms}
+        written = plot_psd_comparison(psds, args.plot, "simulation_psd")
+        written += plot_pdf_comparison(pdfs, args.plot, StatisticalLinearization._axle_clearance(model),
+                                       "simulation_pdf")
+        out["plots"] = [str(p) for p in written]
     if args.json:
         print(json.dumps(_json_safe(out), indent=2))
     else:
@@ -316,6 +355,7 @@ def _add_case_options(p, speed: bool):
     p.add_argument("--geometry", help="a wheel/rail geometry whose describing functions replace the Appendix D "
                    "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", help="folder for the figures (PNG and SVG)")
     if speed:
         p.add_argument("--speed-mph", type=float, required=True)
 
@@ -378,6 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
     si.add_argument("--dt", type=float, default=0.002, help="RK4 step [s], halved on the flange (default 0.002)")
     si.add_argument("--transient", type=float, default=5.0, help="seconds dropped before the statistics")
     si.add_argument("--save", help="folder for traces.npz, spectra.json, summary.json")
+    si.add_argument("--plot", help="folder for the PSD (90 % band) and PDF figures (PNG and SVG)")
     si.add_argument("--json", action="store_true")
     si.set_defaults(func=_cmd_simulate)
 

@@ -159,7 +159,8 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
 
 
 def plot_psd_comparison(psd: dict, folder, stem="psd_sl_vs_simulation", names=None) -> list:
-    """PSDs of the SL (each density) against the simulation with its 90 % band (Figures 5.4-5.9 style)."""
+    """PSDs of the SL (each density) against the simulation with its 90 % band (Figures 5.4-5.9 style); an entry
+    ``simulation`` of None draws the SL alone."""
     plt = _plt()
     names = names or list(psd)
     n = len(names)
@@ -168,10 +169,11 @@ def plot_psd_comparison(psd: dict, folder, stem="psd_sl_vs_simulation", names=No
     fig, axes = plt.subplots(rows, cols, figsize=(12, 3 * rows), squeeze=False)
     for ax, k in zip(axes.ravel(), names):
         d = psd[k]
-        sim = d["simulation"]
-        f = np.asarray(sim["frequency_hz"])
-        ax.fill_between(f, sim["lower90"], sim["upper90"], color="0.8", label="simulation 90 %")
-        ax.loglog(f, sim["psd"], "k", lw=0.8, label="simulation")
+        sim = d.get("simulation")
+        if sim is not None:
+            f = np.asarray(sim["frequency_hz"])
+            ax.fill_between(f, sim["lower90"], sim["upper90"], color="0.8", label="simulation 90 %")
+            ax.loglog(f, sim["psd"], "k", lw=0.8, label="simulation")
         for key, val in d.items():
             if key != "simulation":
                 ax.loglog(val["frequency_hz"], val["psd"], label=f"SL {key}")

@@ -219,6 +219,22 @@ def _ld(ld: dict) -> dict:
 
 
 # --- speed sweeps ---------------------------------------------------------------------------------------------------
+def sweep_curves(sw) -> dict:
+    """The figure data of a :class:`railgen.solvers.sweep.StabilitySweep`: least damped mode against speed, the root
+    locus, and the least damped mode's shape at the last speed with a stationary solution."""
+    speeds = list(sw.speeds_mph)
+    stable = [k for k, r in enumerate(sw.least_damped) if r["converged"]]
+    near = stable[-1] if stable else None
+    return {"speeds_mph": speeds,
+            "damping_ratio": [r["damping_ratio"] for r in sw.least_damped],
+            "frequency_hz": [r["frequency_hz"] for r in sw.least_damped],
+            "converged": [r["converged"] for r in sw.least_damped],
+            "critical_speed_mph": sw.critical_speed_mph,
+            "eigenvalues": [None if e is None else np.column_stack([e.real, e.imag]) for e in sw.eigenvalues],
+            "mode_shape": None if near is None else sw.mode_shapes[near],
+            "mode_shape_speed_mph": None if near is None else speeds[near]}
+
+
 def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_class=6, grid="dense",
                 parameters=None, gains="statlin", fixed_gains=None, workers=None, scheduler=None, progress=None,
                 label=None) -> StudyResult:
@@ -249,17 +265,7 @@ def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_c
     label = label or f"{model.name} {profile} {pdf} class {track_class}"
     rows = [{"case": label, "speed_mph": v, **{k: r[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")},
              "converged": r["converged"], "mode_change": r["mode_change"]} for v, r in zip(speeds, sw.least_damped)]
-    stable = [k for k, r in enumerate(sw.least_damped) if r["converged"]]
-    near = stable[-1] if stable else None
-    curves = {"sweeps": {label: {"speeds_mph": speeds,
-                                 "damping_ratio": [r["damping_ratio"] for r in sw.least_damped],
-                                 "frequency_hz": [r["frequency_hz"] for r in sw.least_damped],
-                                 "converged": [r["converged"] for r in sw.least_damped],
-                                 "critical_speed_mph": sw.critical_speed_mph,
-                                 "eigenvalues": [None if e is None else np.column_stack([e.real, e.imag])
-                                                 for e in sw.eigenvalues],
-                                 "mode_shape": None if near is None else sw.mode_shapes[near],
-                                 "mode_shape_speed_mph": None if near is None else speeds[near]}}}
+    curves = {"sweeps": {label: sweep_curves(sw)}}
     inputs = {"model": model.name, "profile": profile, "pdf": pdf, "track_class": track_class, "grid": grid,
               "gains": gains, "parameters": parameters or {}, "speeds_mph": speeds}
     summary = [{"case": label, "critical_speed_mph": sw.critical_speed_mph, "mode_changes_mph": sw.mode_changes}]

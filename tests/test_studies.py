@@ -255,3 +255,13 @@ def test_sweep_study_as_an_xarray_grid_and_netcdf(tmp_path):
     back = xr.open_dataset(st.to_netcdf(tmp_path / "b.nc"))
     assert np.allclose(back["damping_ratio"].values, ds["damping_ratio"].values, equal_nan=True)
     back.close()
+
+
+def test_plot_option_of_the_analysis_commands(tmp_path):
+    for args, stem in ((["stability", "--speeds-mph", "50:70:10", "--thesis-grid"], "root_locus"),
+                       (["statlin", "--speed-mph", "40", "--thesis-grid"], "statlin_psd"),
+                       (["simulate", "--speed-mph", "40", "--profile", "heumann", "--duration", "6",
+                         "--transient", "1"], "simulation_pdf")):
+        r = _railgen(*args, "--plot", str(tmp_path))
+        assert r.returncode == 0, r.stderr
+        assert (tmp_path / f"{stem}.png").stat().st_size > 1000 and (tmp_path / f"{stem}.svg").exists()
