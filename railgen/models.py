@@ -125,6 +125,26 @@ class GeneratedModel:
                                                            [f.name_in(k) for k in range(f.n_in())], ["MCKB"])
         return self._functions["eqlin_stacked"]
 
+    def eqlin_gain_form(self):
+        """``eqlin_gain_form(p, V) -> (base, J)`` when [M C K B0 B1] is affine in the gains (structurally: its
+        Jacobian in the gains does not depend on them), else None: vec([M C K B0 B1]) = base + J gains (both
+        sparse, in CasADi's column-major order).
+
+        The SL then forms the matrices of every iteration by one matrix-vector product instead of a call of the
+        symbolic ``eqlin``.
+        """
+        if "eqlin_gain_form" not in self._functions:
+            ca = _casadi()
+            f = self.eqlin_stacked()
+            g, p, V = (ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(3))
+            out = ca.vec(f(g, p, V))
+            J = ca.jacobian(out, g)
+            affine = ca.jacobian(ca.vec(J), g).nnz() == 0
+            self._functions["eqlin_gain_form"] = ca.Function(
+                "eqlin_gain_form", [p, V], [ca.substitute(out, g, ca.DM.zeros(g.shape)), J],
+                ["p", "V"], ["base", "J"]) if affine else None
+        return self._functions["eqlin_gain_form"]
+
     def z_maps(self):
         """``z_maps(p) -> (Zx, Zu)``: the (linear) nonlinearity inputs as z = Zx x + Zu u, by CasADi AD of ``z``."""
         if "z_maps" not in self._functions:

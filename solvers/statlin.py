@@ -152,6 +152,8 @@ class EquivalentLinearization:
     #: iterations without a new best residual after which the Anderson scheme gives up (and the thesis's scheme
     #: continues from the best iterate)
     stall_iterations = 20
+    #: whether M is the same at every gain vector (then w^2 M is formed once per grid)
+    mass_is_constant = False
 
     def case(self) -> dict:
         return {}
@@ -169,15 +171,24 @@ class EquivalentLinearization:
             e = np.exp(-1j * w[:, None] * self.tau[None, :])                            # (nw, m)
             jw = 1j * w[:, None]
             zin = e @ self.Zu[:, :self.m].T + (jw * e) @ self.Zu[:, self.m:].T
-            c = (self.omega, (w**2)[:, None, None], jw[:, :, None], e, jw, zin)
+            c = (self.omega, (w**2)[:, None, None], w[:, None, None], e, jw, zin)
             self._gc = c
         return c[1:]
 
     def response(self, gains):
         """Transfer functions of the states and of z at every grid frequency (one stacked solve)."""
         M, C, K, B0, B1 = self.matrices(gains)
-        w2, jw3, e, jw, zin = self._grid_constants()
-        A = K[None] - w2 * M[None] + jw3 * C[None]
+        w2, w3, e, jw, zin = self._grid_constants()
+        A = np.empty((len(self.omega),) + K.shape, dtype=complex)    # K - w^2 M + jw C, real and imaginary parts
+        w2M = self.__dict__.get("_w2M")
+        if w2M is None or w2M[0] is not self.omega:
+            # w^2 M once per grid when M does not depend on the gains (EquivalentLinearization subclasses that do
+            # not say so recompute it)
+            w2M = (self.omega, w2 * M[None]) if getattr(self, "mass_is_constant", False) else (None, w2 * M[None])
+            if w2M[0] is not None:
+                self._w2M = w2M
+        np.subtract(K[None], w2M[1], out=A.real)
+        np.multiply(w3, C[None], out=A.imag)
         rhs = e @ B0.T + jw * (e @ B1.T)
         Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
         n = self.n
@@ -422,6 +433,21 @@ class StatisticalLinearization(EquivalentLinearization):
         Zx, Zu = model.z_maps()(self.p)
         self.Zx, self.Zu = Zx.full(), Zu.full()
         self._eqlin = model.eqlin_stacked()
+        form = model.eqlin_gain_form()
+        if form is not None:              # affine in the gains: [M C K B0 B1] = base + J gains, made once per case
+            from scipy.sparse import csc_matrix
+            base, J = form(self.p, self.V)
+            rows, cols = self._eqlin.size_out(0)
+            b = np.zeros(rows * cols)
+            b[np.array(base.sparsity().row(), dtype=int)] = base.nonzeros()
+            sp = J.sparsity()
+            j_rows = np.array(sp.row(), dtype=int)
+            Js = csc_matrix((np.array(J.nonzeros()), j_rows, np.array(sp.colind(), dtype=int)), shape=J.shape)
+            self._affine = (b, Js, (cols, rows))
+            # M is the first n columns of [M C K B0 B1]: constant when no gain enters it
+            self.mass_is_constant = not np.any(j_rows < rows * len(model.coordinates))
+        else:
+            self._affine = None
         self._gain_plan = self._plan()
 
     # --- gains ------------------------------------------------------------------------------------------------
@@ -525,7 +551,11 @@ class StatisticalLinearization(EquivalentLinearization):
     # --- the vehicle's side of the iteration -------------------------------------------------------------------
     def matrices(self, gains):
         """(M, C, K, B0, B1) of the generated model's ``eqlin`` at these gains."""
-        big = self._eqlin(gains, self.p, self.V).full()
+        if self._affine is not None:
+            base, J, shape = self._affine
+            big = (base + J @ gains).reshape(shape).T             # CasADi's vec is column-major
+        else:
+            big = self._eqlin(gains, self.p, self.V).full()
         n, m = self.n, self.m
         return [big[:, :n], big[:, n:2 * n], big[:, 2 * n:3 * n], big[:, 3 * n:3 * n + m], big[:, 3 * n + m:]]
 
