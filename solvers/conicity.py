@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["EquivalentConicity", "ConicityReport", "equivalent_conicity", "conicity_report",
-           "add_conicity_parser", "run_conicity", "DEFAULT_AMPLITUDES_MM"]
+           "DEFAULT_AMPLITUDES_MM"]
 
 #: the amplitudes of EN 15302 Annex F: 1 to 7.5 mm by 0.1 mm
 DEFAULT_AMPLITUDES_MM = np.round(np.arange(1.0, 7.5 + 1e-9, 0.1), 10)
@@ -381,38 +381,3 @@ def conicity_report(wheel, rail, gauge_mm: float = 1435.0, rolling_radius_mm=460
     return ConicityReport(y_mm=y, delta_r=geo.delta_r, amplitude_mm=con.amplitude_mm,
                           equivalent_conicity=con.equivalent_conicity, wavelength_mm=con.wavelength_mm,
                           y_range_mm=(lo, hi), conicity=con, inputs=inputs)
-
-
-# --- command line ---------------------------------------------------------------------------------------------------
-
-def add_conicity_parser(subparsers):
-    """Register ``railgen conicity`` on an argparse sub-parser collection.
-
-    Parameters
-    ----------
-    subparsers : argparse._SubParsersAction
-        What ``ArgumentParser.add_subparsers()`` returned.
-
-    Returns
-    -------
-    argparse.ArgumentParser
-        The ``conicity`` parser.
-    """
-    from railgen._cli_conicity import add_conicity_parser as add
-    return add(subparsers)
-
-
-def run_conicity(args) -> int:
-    """Run ``railgen conicity`` for parsed arguments (prints Delta r and the conicity; JSON with ``--json``).
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-
-    Returns
-    -------
-    int
-        The exit status (0).
-    """
-    from railgen._cli_conicity import run_conicity as run
-    return run(args)

@@ -18,7 +18,7 @@ from scipy import integrate
 from .describing import GAUSSIAN, Density, trapezoidal_density
 from .wheel_rail_gains import GAIN_COLUMNS, GeometryGainTable
 
-__all__ = ["describing_table", "geometry_function_values"]
+__all__ = ["describing_table", "geometry_function_values", "excursion_density"]
 
 
 def geometry_function_values(model, geometry) -> dict:
@@ -27,6 +27,29 @@ def geometry_function_values(model, geometry) -> dict:
     p = dict(zip(model.parameter_names, model.parameters()))
     vals = np.array(f.map(geometry.shape[0])(np.asarray(geometry, float).T, p["a"]))
     return dict(zip(model.manifest["geometry_functions"], vals))
+
+
+def excursion_density(pdf: str, clearance: float | None = None) -> Density:
+    """The density of the wheelset excursion for the geometry gains: Gaussian, or trapezoidal with the axle
+    clearance as its fixed parameter (Section 5.3).
+
+    Parameters
+    ----------
+    pdf : {"gaussian", "trapezoidal"}
+    clearance : float, optional
+        The trapezoid's fixed parameter [in]; required for ``trapezoidal``.
+
+    Returns
+    -------
+    Density
+    """
+    if pdf == "gaussian":
+        return GAUSSIAN
+    if pdf == "trapezoidal":
+        if clearance is None:
+            raise ValueError("the trapezoidal density needs its fixed parameter: the axle clearance")
+        return trapezoidal_density(clearance)
+    raise ValueError(f"unknown density {pdf!r} for geometry gains; known: gaussian, trapezoidal")
 
 
 def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, clearance: float | None = None,
@@ -54,14 +77,7 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
     x = model.geometry_grid()
     vals = geometry_function_values(model, geometry)
     a = dict(zip(model.parameter_names, model.parameters()))["a"]
-    if pdf == "gaussian":
-        dens: Density = GAUSSIAN
-    elif pdf == "trapezoidal":
-        if clearance is None:
-            raise ValueError("the trapezoidal density needs its fixed parameter: the axle clearance")
-        dens = trapezoidal_density(clearance)
-    else:
-        raise ValueError(f"unknown density {pdf!r} for geometry gains; known: gaussian, trapezoidal")
+    dens = excursion_density(pdf, clearance)
     sigmas = np.arange(0.005, 0.4001, 0.005) if sigmas is None else np.asarray(sigmas, float)
     funcs = {"lambda": vals["half_radius_difference"], "k_phi": a * vals["phi"], "k_g": a * vals["Delta_L"],
              "k_delta1": a * vals["Delta_1"], "k_delta2": a * vals["Delta_2"]}

@@ -61,7 +61,7 @@ from pathlib import Path
 import numpy as np
 from scipy import linalg, optimize
 
-from .describing import GAUSSIAN, trapezoidal_density
+from .geometry_gains import describing_table, excursion_density, geometry_function_values
 from .wheel_rail_gains import GAIN_COLUMNS, PROFILES, geometry_gains
 
 __all__ = ["RecoveredGeometry", "OddFunctionFit", "gain_kernels", "contact_functions", "centred_contact_angle",
@@ -106,14 +106,7 @@ def gain_kernels(model, pdf: str, sigmas, clearance: float | None = None) -> np.
         Shape (len(sigmas), number of grid points with x > 0).
     """
     x = model.geometry_grid()
-    if pdf == "gaussian":
-        dens = GAUSSIAN
-    elif pdf == "trapezoidal":
-        if clearance is None:
-            raise ValueError("the trapezoidal density needs its fixed parameter: the axle clearance")
-        dens = trapezoidal_density(clearance)
-    else:
-        raise ValueError(f"unknown density {pdf!r}; known: gaussian, trapezoidal")
+    dens = excursion_density(pdf, clearance)
     c = np.empty_like(x)
     c[1:-1] = (x[2:] - x[:-2]) / 2
     c[0], c[-1] = (x[1] - x[0]) / 2, (x[-1] - x[-2]) / 2
@@ -171,7 +164,6 @@ def contact_functions(r_L, r_R, delta_L, delta_R, phi, a: float, derivatives: bo
 
 def _odd_functions(model, table) -> dict:
     """The five F of a geometry table on the positive half grid, by the generated ``geometry_functions``."""
-    from .geometry_gains import geometry_function_values
     x = model.geometry_grid()
     a = dict(zip(model.parameter_names, model.parameters()))["a"]
     v = geometry_function_values(model, table)
@@ -635,7 +627,6 @@ def _round(table: np.ndarray) -> np.ndarray:
 
 
 def _fit_report(model, table, data, clearance, profile):
-    from .geometry_gains import describing_table
     fit, repaired, sigma0 = {}, [], {}
     x = model.geometry_grid()
     F = _odd_functions(model, table)

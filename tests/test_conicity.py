@@ -4,6 +4,7 @@ References: the Annex F reference conicities and tolerance bands ``ben_E1..E9`` 
 ``dr_ce_E1..E9`` (Criogenox's public data, /work/shared/data/en15302); closed form of a cone.
 """
 import json
+import runpy
 from pathlib import Path
 
 import numpy as np
@@ -13,31 +14,13 @@ from railgen.cli import main
 from railgen.solvers.conicity import DEFAULT_AMPLITUDES_MM, conicity_report, equivalent_conicity
 from railgen.solvers.profile_contact import ProfileError, profile_from_points
 
-#: the shared data beside the repository (as CI has it): a missing folder is a failure, not a skip
-REF = Path(__file__).resolve().parents[2] / "shared" / "data" / "en15302"
-assert (REF / "ben_E1.dat").is_file(), f"the EN 15302 reference data are missing: expected {REF}"
-
-
-def needs_ref(test):
-    """Marks the tests that read the reference data (kept for readability; the data are required)."""
-    return test
-GRIDS = {1: (-6.8, 6.8), 2: (-6.8, 6.8), 3: (-6.8, 6.8), 4: (-7.1, 7.1), 5: (-6.8, 6.8), 6: (-6.9, 6.8),
-         7: (-6.8, 6.7), 8: (-7.1, 7.0), 9: (-6.8, 6.8)}
-#: physical cases (left wheel, right wheel, r0 left, r0 right): E5-E8 right wheel 920 mm, left 918; E9 right A, left B
-CASES = {1: ("A", "A", 460, 460), 2: ("B", "B", 460, 460), 3: ("H", "H", 460, 460), 4: ("I", "I", 460, 460),
-         5: ("A", "A", 459, 460), 6: ("B", "B", 459, 460), 7: ("H", "H", 459, 460), 8: ("I", "I", 459, 460),
-         9: ("B", "A", 460, 460)}
+_EN = runpy.run_path(str(Path(__file__).with_name("en15302_reference.py")))
+REF, GRIDS, CASES, needs_ref = _EN["REF"], _EN["GRIDS"], _EN["CASES"], _EN["needs_ref"]
 #: largest amplitude the reference Delta r functions (+-6.8..7.1 mm) hold
 REACH = {1: 6.80, 2: 6.80, 3: 6.80, 4: 7.10, 5: 5.46, 6: 5.61, 7: 5.14, 8: 6.02, 9: 6.72}
 
 
-def _ben(k):
-    return np.loadtxt(REF / f"ben_E{k}.dat")
-
-
-def _dr(k):
-    a, b = GRIDS[k]
-    return np.round(np.arange(a, b + 1e-9, 0.1), 1), np.loadtxt(REF / f"dr_ce_E{k}.dat")
+_ben, _dr = _EN["conicity"], _EN["delta_r"]
 
 
 def _inside(g, lo, hi):

@@ -3,6 +3,7 @@
 References: the EN 15302 (2008+A1:2010) Annex E rolling-radius differences ``dr_ce_E1..E9`` (Criogenox's public
 data, /work/shared/data/en15302), computed independently of this code, and closed forms (a cone on a circular rail).
 """
+import runpy
 import time
 from pathlib import Path
 
@@ -12,34 +13,16 @@ import pytest
 from railgen.solvers.profile_contact import (MM_PER_IN, ProfileError, bundled_profiles, contact_geometry,
                                              contact_range, geometry_table, profile_from_points, read_profile)
 
-#: the shared data beside the repository (as CI has it): a missing folder is a failure, not a skip
-REF = Path(__file__).resolve().parents[2] / "shared" / "data" / "en15302"
-assert (REF / "dr_ce_E1.dat").is_file(), f"the EN 15302 reference data are missing: expected {REF}"
+_EN = runpy.run_path(str(Path(__file__).with_name("en15302_reference.py")))
+REF, GRIDS, CASES, needs_ref = _EN["REF"], _EN["GRIDS"], _EN["CASES"], _EN["needs_ref"]
 
-
-def needs_ref(test):
-    """Marks the tests that read the reference data (kept for readability; the data are required)."""
-    return test
-
-#: lateral grids of the reference files (README of the data)
-GRIDS = {1: (-6.8, 6.8), 2: (-6.8, 6.8), 3: (-6.8, 6.8), 4: (-7.1, 7.1), 5: (-6.8, 6.8), 6: (-6.9, 6.8),
-         7: (-6.8, 6.7), 8: (-7.1, 7.0), 9: (-6.8, 6.8)}
-#: (left wheel, right wheel, r0 left, r0 right) of the physical cases: E5-E8 right wheel 920 mm, left 918 mm; E9 right
-#: wheel A, left wheel B.  The reference files count y and Delta r towards the right wheel, railgen towards the left:
-#: railgen's Delta r at -y is minus the reference at y.
-CASES = {1: ("A", "A", 460, 460), 2: ("B", "B", 460, 460), 3: ("H", "H", 460, 460), 4: ("I", "I", 460, 460),
-         5: ("A", "A", 459, 460), 6: ("B", "B", 459, 460), 7: ("H", "H", 459, 460), 8: ("I", "I", 459, 460),
-         9: ("B", "A", 460, 460)}
 #: the largest |Delta r - reference| [mm] achieved in the tread, |y| <= 6.3 mm (E3/E7 without the flange-root jump
 #: at +-2.5 mm), and over the whole grid (the flange, where Delta r rises by ~20 mm per mm)
 TREAD_MAX = {1: 0.148, 2: 0.046, 3: 0.020, 4: 0.081, 5: 0.009, 6: 0.046, 7: 0.0023, 8: 0.081, 9: 0.152}
 FULL_MAX = {1: 1.57, 2: 2.48, 3: 5.84, 4: 1.67, 5: 0.24, 6: 2.48, 7: 5.84, 8: 1.67, 9: 2.48}
 
 
-def _reference(k):
-    a, b = GRIDS[k]
-    y = np.round(np.arange(a, b + 1e-9, 0.1), 1)
-    return y, np.loadtxt(REF / f"dr_ce_E{k}.dat")
+_reference = _EN["delta_r"]
 
 
 def _case_delta_r(k, y_ref, **kw):
