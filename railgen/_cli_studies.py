@@ -16,6 +16,7 @@ STUDY_HELP = {
     "half-vs-full": "half against full carbody at one speed, as Table 6.1",
     "levels": "the same case at several derivation levels and creep laws",
     "monte-carlo": "simulations on several track realizations and their spread",
+    "hunting": "the nonlinear critical speed by disturbed runs on a perfect track (any level)",
     "sl-vs-simulation": "SL (Gaussian, trapezoidal) next to the time simulation (Chapter 5)",
 }
 
@@ -47,13 +48,13 @@ def _run_study(args):
     par = {"workers": args.workers, "scheduler": args.scheduler, "progress": False if args.json else None}
     grid = "thesis" if args.thesis_grid else "dense"
     speeds = _speed_range(args.speeds_mph) if args.speeds_mph else None
-    if name in ("speed-sweep", "profiles", "breakout", "hardening") and speeds is None:
+    if name in ("speed-sweep", "profiles", "breakout", "hardening", "hunting") and speeds is None:
         raise CLIError(f"study {name} needs --speeds-mph START:STOP:STEP")
     if name == "levels":
         return S.levels_study(geometry_spec=args.geometry or "linear:0.05,0.6,0.012",
                               levels=tuple(args.levels.split(",")), creep_laws=tuple(args.creep_laws.split(",")),
                               speed_mph=args.speed_mph or 40.0, speeds_mph=speeds, track_class=args.track_class,
-                              duration_s=args.duration, seed=args.seed, out=args.models_dir, **par)
+                              duration_s=args.duration or 30.0, seed=args.seed, out=args.models_dir, **par)
     model = _model_for(args.vehicle)
     pdf = args.pdf
     if name == "speed-sweep":
@@ -79,12 +80,15 @@ def _run_study(args):
                               args.track_class, grid, **par)
     geometry, label = _geometry(model, args.geometry or args.profile)
     seeds = [int(s) for s in _floats(args.seeds, "--seeds")]
+    if name == "hunting":
+        return S.hunting_study(model, geometry, speeds, args.initial_excursion, args.duration or 10.0,
+                               profile_label=label, **par)
     if name == "monte-carlo":
-        return S.monte_carlo(model, geometry, seeds, args.speed_mph or 40.0, args.track_class, args.duration,
+        return S.monte_carlo(model, geometry, seeds, args.speed_mph or 40.0, args.track_class, args.duration or 60.0,
                              profile_label=label, **par)
     return S.sl_vs_simulation(model, geometry, args.speed_mph or 40.0, args.profile,
-                              tuple(args.pdfs.split(",")), args.track_class, args.duration, seeds, grid="thesis"
-                              if args.thesis_grid else "dense", profile_label=label, **par)
+                              tuple(args.pdfs.split(",")), args.track_class, args.duration or 60.0, seeds,
+                              grid=grid, profile_label=label, **par)
 
 
 def _print_rows(rows):
@@ -178,8 +182,10 @@ def add_parsers(sub) -> None:
     s.add_argument("--torques", default="1e5,1e4", help="breakout torques [lb in] (study breakout)")
     s.add_argument("--geometry", help="wheel/rail table for simulations: a profile name, conical:, linear: or CSV")
     s.add_argument("--seeds", default="0", help="track realizations (monte-carlo, sl-vs-simulation)")
-    s.add_argument("--duration", type=float, default=60.0, help="simulated seconds per realization")
+    s.add_argument("--duration", type=float, help="simulated seconds per run (default: 60 monte-carlo and "
+                   "sl-vs-simulation, 30 levels, 10 hunting)")
     s.add_argument("--seed", type=int, default=0, help="the realization of the levels study")
+    s.add_argument("--initial-excursion", type=float, default=0.2, help="disturbance of the hunting study [in]")
     s.add_argument("--levels", default="general,linear_creep,thesis,small_angle")
     s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
     s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")

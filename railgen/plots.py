@@ -12,7 +12,7 @@ import numpy as np
 
 __all__ = ["plot_study", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
            "plot_psd_comparison", "plot_pdf_comparison", "plot_acceleration_psd", "plot_effective_conicity",
-           "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo"]
+           "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo", "plot_hunting"]
 
 
 def _plt():
@@ -285,12 +285,30 @@ def plot_monte_carlo(summary: list, folder, stem="monte_carlo_spread") -> list:
     return _save(fig, folder, stem)
 
 
+def plot_hunting(rows: list, hunting_speed, threshold, folder, stem="hunting") -> list:
+    """Envelope ratio of the disturbed runs against speed, with the threshold and the hunting speed."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    v = [r["speed_mph"] for r in rows]
+    ax.semilogy(v, [min(r["envelope_ratio"], 1e3) for r in rows], "o-")
+    ax.axhline(threshold, color="k", lw=0.5, label=f"threshold {threshold:g}")
+    if hunting_speed:
+        ax.axvline(hunting_speed, color="r", ls="--", label=f"hunting from {hunting_speed:.1f} mph")
+    ax.set_xlabel("speed [mph]")
+    ax.set_ylabel("final envelope / initial excursion")
+    ax.legend(fontsize=7)
+    return _save(fig, folder, stem)
+
+
 def plot_study(result, folder) -> list:
     """Every figure the study's data allows; returns the paths written."""
     c, name, out = result.curves, result.name, []
     sweeps = c.get("sweeps") or {}
     if name == "levels_study":
         return plot_level_stability(sweeps, folder, f"{name}_stability")
+    if name == "hunting_study":
+        return plot_hunting(result.table, result.summary[0]["hunting_speed_mph"], result.inputs["threshold"], folder,
+                            name)
     if sweeps:
         out += plot_least_damped(sweeps, folder, f"{name}_least_damped")
         if any(s.get("eigenvalues") for s in sweeps.values()):

@@ -284,11 +284,38 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     W.csv(bo, "breakout")
     W.figures_of(bo.plot(figs), "breakout")
 
+    # --- nonlinear critical speed by disturbed runs ------------------------------------------------------------
+    W.h("Nonlinear critical speed by disturbed runs")
+    W.p("Every wheelset released from an initial excursion on a perfect track, the nonlinear half carbody simulated "
+        "10 s per speed, hunting when the final envelope keeps half the initial excursion (bisected to 0.5 mph), "
+        "on the recovered geometries, next to the SL critical speed of the same wheel (trapezoidal, class 6). "
+        "The thesis gives no disturbed-run speeds; the comparison shows how much the answer depends on the method "
+        "and the disturbance (a nonlinear vehicle can keep a limit cycle below the speed at which its random "
+        "response loses stability).")
+    rows = []
+    sl_crit = {s["case"]: s["critical_speed_mph"] for s in pc.summary}
+    for prof in ("heumann", "new_aar"):
+        try:
+            geo, _ = geometry_from_spec(half, prof)
+        except ValueError as exc:
+            W.p(f"{prof}: {exc}")
+            continue
+        for y0 in (0.05, 0.2):
+            hs = S.hunting_study(half, geo, list(np.arange(20.0, 140.1, 20.0)), y0, 10.0, profile_label=prof,
+                                 **par)
+            rows.append({"profile": prof, "initial_excursion_in": y0,
+                         "hunting_speed_mph": hs.summary[0]["hunting_speed_mph"],
+                         "SL_critical_speed_mph": sl_crit.get(prof)})
+            if y0 == 0.2:
+                W.figures_of(hs.plot(figs / f"hunting_{prof}"), f"disturbed runs, {prof}")
+    W.table(rows)
+    W.csv(rows, "hunting")
+
     # --- levels ------------------------------------------------------------------------------------------------
     W.h("Simplification levels compared")
     lv = S.levels_study("linear:0.05,0.6,0.012", ("general", "linear_creep", "thesis", "small_angle"),
                         ("linear_kalker", "heuristic_saturation"), 40.0, duration_s=20.0 if quick else 60.0, **par)
-    W.table(lv.summary, ["level", "creep_law", "linear_critical_speed_mph", "terms_not_in_thesis",
+    W.table(lv.summary, ["level", "creep_law", "hunting_speed_mph", "linear_critical_speed_mph", "terms_not_in_thesis",
                          "thesis_terms_not_here", "rms_excursion_1", "rms_lateral_stroke_1"])
     for n in lv.notes:
         W.p(f"Note: {n}.")

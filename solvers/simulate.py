@@ -91,6 +91,8 @@ def _step_function(model, p, V, table, dt, flange):
       stops it there: the overshoot is taken out (rate set to zero by the impulse along D_b) and it sticks.
 
     Stick and slip phases are integrated at RK4 accuracy; only the switching instants are resolved to the step.
+    The speed is an input of the step (``rk4_step(x, u, V)``), so one compiled step serves every speed; ``V``
+    here is where the friction's effect is measured (it does not depend on the speed, which is checked).
     """
     import casadi as ca
     n, lateral, bolsters = _indices(model)
@@ -98,6 +100,7 @@ def _step_function(model, p, V, table, dt, flange):
     rhs = model.rhs                  # interpreted SX here: the whole step is compiled to C below
     x = ca.MX.sym("x", 2 * n)
     U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
+    Vs = ca.MX.sym("V")
     p_free = np.array(p, dtype=float)
     for _, _, breakout in bolsters:
         p_free[model.parameter_names.index(breakout)] = 0.0
@@ -108,8 +111,11 @@ def _step_function(model, p, V, table, dt, flange):
         probe[b] = 1e-6
         p_one = p_free.copy()
         p_one[k] = p[k]
-        D.append(np.array(rhs(probe, np.zeros(2 * m), p_one, V, table)).ravel()
-                 - np.array(rhs(probe, np.zeros(2 * m), p_free, V, table)).ravel())
+        effect = [np.array(rhs(probe, np.zeros(2 * m), p_one, v, table)).ravel()
+                  - np.array(rhs(probe, np.zeros(2 * m), p_free, v, table)).ravel() for v in (V, 2.0 * V)]
+        if not np.allclose(effect[0], effect[1], rtol=1e-9, atol=1e-12 * np.max(np.abs(effect[0]))):
+            raise ValueError(f"the centreplate friction ({breakout}) enters the model's rhs through the speed")
+        D.append(effect[0])
         row = np.zeros(2 * n)
         row[b] = 1.0
         if c is not None:
@@ -127,7 +133,7 @@ def _step_function(model, p, V, table, dt, flange):
     nb = len(bolsters)
 
     def f_free(xx, uu):
-        return rhs(xx, uu, P, V, Gt)
+        return rhs(xx, uu, P, Vs, Gt)
 
     def hold_share(a_free, slip_share, stuck):
         """s for the stuck bolsters (relative acceleration zero), given the slipping ones' shares."""
@@ -171,7 +177,7 @@ def _step_function(model, p, V, table, dt, flange):
     on_flange = ca.mmax(ca.fabs(excursion)) > flange
     x_next = ca.if_else(on_flange, half, one, True)
     if not nb:
-        return ca.Function("rk4_step", [x, U], [x_next, ca.MX(0)], ["x", "u"], ["x_next", "stuck"])
+        return ca.Function("rk4_step", [x, U, Vs], [x_next, ca.MX(0)], ["x", "u", "V"], ["x_next", "stuck"])
     # a stuck bolster ends the step at zero relative rate (to round-off: made exact); a slipping one whose rate
     # reversed is stopped by the friction: the impulse along D that zeroes its relative rate
     rel1 = ca.mtimes(R, x_next)
@@ -182,7 +188,7 @@ def _step_function(model, p, V, table, dt, flange):
         c_ = ca.vertcat(*[ca.if_else(stop[i], (rel1[i] - sum(G[i, j] * c_[j] for j in range(nb) if j != i))
                                      / G[i, i], 0) for i in range(nb)])
     x_next = x_next + ca.mtimes(Dm, c_)
-    return ca.Function("rk4_step", [x, U], [x_next, ca.sum1(stuck)], ["x", "u"], ["x_next", "stuck"])
+    return ca.Function("rk4_step", [x, U, Vs], [x_next, ca.sum1(stuck)], ["x", "u", "V"], ["x_next", "stuck"])
 
 
 def _cvodes_function(model, p, V, table, h, m):
@@ -208,7 +214,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     model : railgen.models.GeneratedModel
     geometry : numpy.ndarray
         Wheel/rail table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
-    speed_mph, track, duration_s, seed : as named (the realization is reproducible by its seed).
+    speed_mph, track, duration_s, seed : as named (the realization is reproducible by its seed); ``track=None``
+        is a perfect track (no input: the response to ``x0``).
     dt : float
         RK4 step [s]; halved while a wheelset is beyond ``flange_clearance`` [in].
     save_every : int
@@ -240,7 +247,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
                          f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
                          f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
-    cls = track if hasattr(track, "A_a") else track_class(track)
+    cls = None if track is None else (track if hasattr(track, "A_a") else track_class(track))
     V = speed_mph * MPH
     p = model.parameters(**(parameters or {}))
     tau = np.array(model.delays(p, V)).ravel()
@@ -248,10 +255,12 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     t = np.arange(n_steps + 1) * dt
     lead = 50.0 + V / 12 * tau.max()
     # the realization depends on the seed only (not on the step): 0.25 ft samples, read by linear interpolation
-    realization = synthesize_alignment(lead + V / 12 * (duration_s + dt) + 10.0, 0.25, cls,
-                                       seed)
     tq = np.arange(4 * n_steps + 1) * dt / 4
-    u, udot = axle_inputs(realization, V, tau, tq, lead_ft=lead)
+    if cls is None:                  # a perfect track: no input (for the response to an initial disturbance)
+        u = udot = np.zeros((len(tq), len(tau)))
+    else:
+        realization = synthesize_alignment(lead + V / 12 * (duration_s + dt) + 10.0, 0.25, cls, seed)
+        u, udot = axle_inputs(realization, V, tau, tq, lead_ft=lead)
     Uall = np.hstack([u, udot]).T                                  # (2m, 4 N + 1)
     m = len(tau)
     Ustack = np.empty((2 * m * 5, n_steps))
@@ -262,17 +271,18 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         step = _step_function(model, p, V, geometry, dt, flange_clearance)
         x_sym = ca.MX.sym("x", step.size1_in(0))
         u_flat = ca.MX.sym("uf", 2 * m * 5)
-        xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5))
-        flat = ca.Function("rk4_step", [x_sym, u_flat], [xn, st])
+        v_sym = ca.MX.sym("V")
+        xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
+        flat = ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
         # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
         import hashlib
         from railgen.models import compile_function
         import inspect
-        # the key: this case's numbers, the model's rhs and the step's own code (a changed step never reuses a
-        # library built from an older one)
+        # the key: this case's numbers (not the speed: an input of the step), the model's rhs and the step's own
+        # code (a changed step never reuses a library built from an older one)
         code = (inspect.getsource(_step_function) + inspect.getsource(_indices)
                 + model.manifest["functions"]["rhs"]["sha256"]).encode()
-        case = hashlib.sha256(np.concatenate([np.asarray(p, float), [V, dt, flange_clearance],
+        case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance],
                                               np.asarray(geometry, float).ravel()]).tobytes() + code
                               ).hexdigest()[:16]
         flat = compile_function(flat, f"{model.name}-{model.manifest['key'][:12]}-step-{case}")
@@ -286,7 +296,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
             Uc = Ustack[:, k0:k1]
             if k1 - k0 < chunk:
                 Uc = np.hstack([Uc, np.repeat(Uc[:, -1:], chunk - (k1 - k0), axis=1)])
-            Xc, Sc = run(xk, Uc)
+            Xc, Sc = run(xk, Uc, np.full((1, chunk), V))
             X[:, k0:k1], S[k0:k1] = np.array(Xc)[:, :k1 - k0], np.array(Sc).ravel()[:k1 - k0]
             xk = X[:, k1 - 1]
     elif method == "cvodes":
@@ -319,7 +329,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     Zx, Zu = (v.full() for v in model.z_maps()(p))       # the nonlinearity inputs are linear in x and u
     Z = Zx @ X + Zu @ Uall[:, ::4]
     z = {name: Z[k, keep] for k, name in enumerate(model.nonlinearity_inputs)}
-    inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": cls.number, "duration_s": duration_s,
+    inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": None if cls is None else cls.number,
+              "duration_s": duration_s,
               "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method}
     n_bolsters = max(1, sum(1 for i in model.manifest["nonlinear_elements"].values() if i["kind"] == "coulomb"))
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))) / n_bolsters)

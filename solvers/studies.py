@@ -38,6 +38,7 @@ from .track import track_class as _track_class
 
 __all__ = ["StudyResult", "STUDIES", "speed_sweep", "profile_comparison", "track_class_study", "clearance_study",
            "TABLE_6_2_CASES", "breakout_study", "hardening_study", "half_vs_full", "levels_study", "monte_carlo",
+           "hunting_study", "sweep_curves",
            "sl_vs_simulation"]
 
 
@@ -677,6 +678,40 @@ def sl_vs_simulation(model, geometry, speed_mph=40.0, profile="heumann", pdfs=("
     return StudyResult("sl_vs_simulation", inputs, rows, summary, curves)
 
 
+def hunting_study(model, geometry, speeds_mph, initial_excursion=0.2, duration_s=10.0, profile_label="custom",
+                  parameters=None, workers=None, scheduler=None, progress=None) -> StudyResult:
+    """The nonlinear critical speed by disturbed runs on a perfect track (:func:`railgen.solvers.hunting.hunting_speed`).
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+        Any level.
+    geometry : numpy.ndarray
+        Wheel/rail table on the model's grid.
+    speeds_mph : sequence of float
+        The scan (increasing).
+    initial_excursion, duration_s, parameters
+        The disturbance of every wheelset [in], the simulated time, parameter overrides.
+    workers, scheduler, progress
+        Where the scan runs.
+
+    Returns
+    -------
+    StudyResult
+        Rows {speed_mph, envelope_ratio, hunting}; summary {hunting_speed_mph}.
+    """
+    from .hunting import hunting_speed
+    h = hunting_speed(model, geometry, speeds_mph, initial_excursion=initial_excursion, duration_s=duration_s,
+                      parameters=parameters, workers=workers, scheduler=scheduler, progress=progress)
+    rows = [{"speed_mph": v, "envelope_ratio": r, "hunting": b}
+            for v, r, b in zip(h.speeds_mph, h.envelope_ratio, h.hunting)]
+    inputs = {**h.inputs, "profile": profile_label, "speeds_mph": h.speeds_mph}
+    return StudyResult("hunting_study", inputs, rows, [{"hunting_speed_mph": h.hunting_speed_mph}],
+                       {"bisection": h.bisection},
+                       ["a disturbed run on a perfect track: the result depends on the disturbance (limit cycles of "
+                        "a nonlinear vehicle can exist below its linear critical speed)"])
+
+
 # --- derivation levels ----------------------------------------------------------------------------------------------
 def _linear_modes_task(case):
     """Eigenvalues of the rhs Jacobian at rest (centred wheelsets, no input) at one speed."""
@@ -711,15 +746,16 @@ def _linear_critical_speed(model, speeds, geometry, workers, scheduler, progress
 
 def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "linear_creep", "thesis", "small_angle"),
                  creep_laws=("linear_kalker", "heuristic_saturation"), speed_mph=40.0, speeds_mph=None,
-                 track_class=6, duration_s=30.0, seed=0, out=None, description=None, workers=None, scheduler=None,
-                 progress=None) -> StudyResult:
+                 track_class=6, duration_s=30.0, seed=0, out=None, description=None, hunting_speeds_mph=None,
+                 hunting_excursion=0.2, workers=None, scheduler=None, progress=None) -> StudyResult:
     """The same case at several derivation levels and creep laws: critical speed and rms per level.
 
     Each (level, creep law) model of the half carbody is generated (once; regenerated when stale) into ``out``.
-    For every model: the linear critical speed, from the eigenvalues of the AD Jacobian of its nonlinear rhs at
-    rest on the geometry (centred wheelsets: the dead-band springs inside their clearance, the centreplate at its
-    zero-rate slope), and the rms of every nonlinearity input from a time simulation (same track realization for
-    all).  The summary gives, next to each level, the number of terms its lateral and yaw equations have that the
+    For every model: the nonlinear critical speed by disturbed runs (:func:`railgen.solvers.hunting.hunting_speed`,
+    every wheelset released from ``hunting_excursion``), the linear critical speed, from the eigenvalues of the AD
+    Jacobian of its nonlinear rhs at rest on the geometry (centred wheelsets: the dead-band springs inside their
+    clearance, the centreplate at its zero-rate slope), and the rms of every nonlinearity input from a time
+    simulation (same track realization for all).  The summary gives, next to each level, the number of terms its lateral and yaw equations have that the
     thesis level drops and the thesis level has that it drops (``railgen equations --diff LEVEL thesis``).
 
     Parameters
@@ -728,6 +764,10 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "line
         A geometry for every model (``conical:``, ``linear:``, a CSV file, or a profile name once recovered).
     levels, creep_laws
         The saturated creep law applies to the ``general`` level only (the other levels are linear in creep).
+    hunting_speeds_mph : sequence, optional
+        The scan of the disturbed runs (default 20-160 mph by 20).
+    hunting_excursion : float
+        The disturbance of the disturbed runs [in].
     speeds_mph : sequence, optional
         Speeds bracketing the linear critical speed (default 2-60 mph by 2).  At rest the primary lateral springs
         are inside their clearance and the bolster is free, so this linear critical speed is low; it compares the
@@ -764,12 +804,17 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "line
     sims = run_cases(_simulate_task, cases, workers=workers, scheduler=scheduler, progress=progress,
                      desc="level simulations")
     curves = {"sweeps": {}}
+    from .hunting import hunting_speed
+    hunt_speeds = _check_speeds(hunting_speeds_mph if hunting_speeds_mph is not None else np.arange(20.0, 161.0, 20.0))
     for (lv, cl), m, sim in zip(combos, models, sims):
         crit, reals, _ = _linear_critical_speed(m, speeds, geometry, workers, scheduler, progress)
+        hunt = hunting_speed(m, geometry, hunt_speeds, initial_excursion=hunting_excursion, workers=workers,
+                             scheduler=scheduler, progress=progress)
         d = diff_levels(lv, "thesis") if lv != "thesis" else None
         count = lambda side: sum(len(v) for v in side.values())  # noqa: E731
         label_m = f"{lv}" + (" (saturated creep)" if cl == "heuristic_saturation" else "")
-        s = {"level": lv, "creep_law": cl, "model": m.name, "linear_critical_speed_mph": crit,
+        s = {"level": lv, "creep_law": cl, "model": m.name, "hunting_speed_mph": hunt.hunting_speed_mph,
+             "linear_critical_speed_mph": crit,
              "terms_not_in_thesis": count(d.only_first) if d else 0,
              "thesis_terms_not_here": count(d.only_second) if d else 0,
              "assumptions_differing": list(d.assumptions) if d else []}
@@ -782,8 +827,9 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "line
     inputs = {"geometry": label, "levels": list(levels), "creep_laws": list(creep_laws), "speed_mph": float(speed_mph),
               "track_class": track_class, "duration_s": duration_s, "seed": seed, "models_folder": str(folder)}
     return StudyResult("levels_study", inputs, rows, summary, curves,
-                       ["critical speeds are linear: eigenvalues of the rhs Jacobian at rest (primary lateral springs "
-                        "inside their clearance, bolster free), so they are far below the SL hunting speeds; "
+                       [f"hunting speeds: disturbed runs on a perfect track (every wheelset released from "
+                        f"{hunting_excursion:g} in); linear critical speeds: eigenvalues of the rhs Jacobian at rest "
+                        "(primary lateral springs inside their clearance, bolster free), far below the hunting speeds; "
                         "statistical linearization needs the thesis level, so the rms values come from simulation "
                         "for every level"])
 
@@ -797,5 +843,5 @@ def _models_cache() -> Path:
 #: the studies by their CLI names
 STUDIES = {"speed-sweep": speed_sweep, "profiles": profile_comparison, "track-classes": track_class_study,
            "clearances": clearance_study, "breakout": breakout_study, "hardening": hardening_study,
-           "half-vs-full": half_vs_full, "levels": levels_study, "monte-carlo": monte_carlo,
+           "half-vs-full": half_vs_full, "levels": levels_study, "monte-carlo": monte_carlo, "hunting": hunting_study,
            "sl-vs-simulation": sl_vs_simulation}

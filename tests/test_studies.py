@@ -141,9 +141,13 @@ def test_sl_vs_simulation_rows():
 
 def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
     st = S.levels_study("linear:0.05,0.6,0.012", ("thesis", "small_angle"), ("linear_kalker",), 40.0,
-                        speeds_mph=[2.0, 6.0, 10.0, 14.0], duration_s=6.0, out=tmp_path, workers=1)
+                        speeds_mph=[2.0, 6.0, 10.0, 14.0], duration_s=6.0, out=tmp_path, workers=1,
+                        hunting_speeds_mph=[20.0, 60.0, 100.0])
     small = load_model("sdp40_half_small_angle", folder=tmp_path)
     g = linear_geometry_table(small, 0.05, 0.6, 0.012)
+    from railgen.solvers.hunting import hunting_speed
+    h = hunting_speed(small, g, [20.0, 60.0, 100.0])
+    assert next(x for x in st.summary if x["level"] == "small_angle")["hunting_speed_mph"] == h.hunting_speed_mph
     sim = simulate(small, g, 40.0, 6, 6.0, 0, save_every=1)
     start = int(round(5.0 / sim.inputs["dt"]))
     row = next(r for r in st.table if r["level"] == "small_angle" and r["quantity"] == "excursion_1")
@@ -222,6 +226,7 @@ CLI_CASES = {
     "half-vs-full": ["--speed-mph", "70", "--profile", "new_aar"],
     "monte-carlo": ["--geometry", "linear:0.1,2.5,0.04", "--seeds", "0,1", "--duration", "6"],
     "sl-vs-simulation": ["--geometry", "linear:0.1,2.5,0.04", "--duration", "6", "--pdfs", "gaussian"],
+    "hunting": ["--geometry", "heumann", "--speeds-mph", "20:60:20", "--duration", "4"],
 }
 
 
