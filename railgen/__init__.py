@@ -70,6 +70,8 @@ _EXPORTS = {
     "levels_study": "railgen.solvers.studies",
     "monte_carlo": "railgen.solvers.studies",
     "sl_vs_simulation": "railgen.solvers.studies",
+    "hunting_study": "railgen.solvers.studies",
+    "hunting_speed": "railgen.solvers.hunting",
     "run_cases": "railgen.solvers.parallel",
     "reproduce": "railgen.report",
 }
