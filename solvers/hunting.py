@@ -18,6 +18,7 @@ import numpy as np
 
 from .parallel import cached_model, run_cases
 from .simulate import simulate
+from .sweep import speed_range
 
 __all__ = ["HuntingSpeed", "hunting_speed"]
 
@@ -93,9 +94,7 @@ def hunting_speed(model, geometry, speeds_mph, initial_excursion: float = 0.2, d
     -------
     HuntingSpeed
     """
-    speeds = [float(v) for v in speeds_mph]
-    if len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
-        raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds}")
+    speeds = speed_range(speeds_mph)
     if not (initial_excursion > 0 and 0 < window_s < duration_s and threshold > 0):
         raise ValueError("initial_excursion and threshold must be positive and 0 < window_s < duration_s")
     here = workers == 1 and scheduler is None

@@ -32,7 +32,7 @@ import numpy as np
 
 from .parallel import cached_model, run_cases
 from .statlin import StatisticalLinearization
-from .sweep import stability_sweep
+from .sweep import speed_range, stability_sweep
 from .track import MPH
 from .track import track_class as _track_class
 
@@ -162,12 +162,6 @@ def _json_ready(obj):
     return obj
 
 
-def _check_speeds(speeds):
-    speeds = [float(v) for v in speeds]
-    if len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
-        raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds}")
-    return speeds
-
 
 # --- tasks (module level, so that worker processes and Dask can run them) -----------------------------------------
 def _statlin_task(case):
@@ -259,7 +253,7 @@ def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_c
         Table rows {case, speed_mph, real, imag, damping_ratio, frequency_hz, converged, mode_change}; summary
         {case, critical_speed_mph}; curves with the root locus and the mode shape nearest the critical speed.
     """
-    speeds = _check_speeds(speeds_mph)
+    speeds = speed_range(speeds_mph)
     opts = _sl_options(profile, pdf, track_class, grid, parameters)
     sw = stability_sweep(model, speeds, gains=gains, fixed_gains=fixed_gains, workers=workers, scheduler=scheduler,
                          progress=progress, **opts)
@@ -316,7 +310,7 @@ def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="
         t = geometry_gains(p, "gaussian" if pdf == "gaussian" else "trapezoidal")
         conicity[p] = {"sigma_in": t.sigma, "lambda": t.gains[:, 0]}
     inputs = {"model": model.name, "profiles": list(profiles), "pdf": pdf, "track_class": track_class, "grid": grid,
-              "speeds_mph": _check_speeds(speeds_mph)}
+              "speeds_mph": speed_range(speeds_mph)}
     return _merge("profile_comparison", inputs, results, extra_curves={"effective_conicity": conicity})
 
 
@@ -350,7 +344,7 @@ def breakout_study(model, speeds_mph, torques_lbin=(1.0e5, 1.0e4), profile="heum
                                    parameters={n: float(T) for n in names}, workers=workers, scheduler=scheduler,
                                    progress=progress, label=f"T = {T:g} lb-in"))
     inputs = {"model": model.name, "torques_lbin": list(map(float, torques_lbin)), "profile": profile, "pdf": pdf,
-              "track_class": track_class, "grid": grid, "speeds_mph": _check_speeds(speeds_mph)}
+              "track_class": track_class, "grid": grid, "speeds_mph": speed_range(speeds_mph)}
     return _merge("breakout_study", inputs, results,
                   summary_extra=[{"breakout_torque_lbin": float(T)} for T in torques_lbin])
 
@@ -387,7 +381,7 @@ def hardening_study(model, speeds_mph, track_classes=(6, 4), profile="heumann", 
                                        label=f"{spring} yaw spring, class {c}"))
             extra.append({"spring": spring, "track_class": c})
     inputs = {"model": model.name, "track_classes": list(track_classes), "profile": profile, "pdf": pdf,
-              "grid": grid, "speeds_mph": _check_speeds(speeds_mph)}
+              "grid": grid, "speeds_mph": speed_range(speeds_mph)}
     return _merge("hardening_study", inputs, results, summary_extra=extra,
                   notes=["linear: the yaw spring's outer stiffness k_psi2 set to its inner one k_psi1 (the thesis's "
                          "'linear spring with a stiffness of k_psi1')"])
@@ -785,7 +779,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "line
     from .simulate import geometry_from_spec
     description = description or default_description()
     folder = Path(out) if out else _models_cache()
-    speeds = _check_speeds(speeds_mph if speeds_mph is not None else np.arange(2.0, 60.1, 2.0))
+    speeds = speed_range(speeds_mph if speeds_mph is not None else np.arange(2.0, 60.1, 2.0))
     combos = [(lv, cl) for lv in levels for cl in (creep_laws if lv == "general" else ("linear_kalker",))]
     models = []
     for lv, cl in combos:
@@ -805,7 +799,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=("general", "line
                      desc="level simulations")
     curves = {"sweeps": {}}
     from .hunting import hunting_speed
-    hunt_speeds = _check_speeds(hunting_speeds_mph if hunting_speeds_mph is not None else np.arange(20.0, 161.0, 20.0))
+    hunt_speeds = speed_range(hunting_speeds_mph if hunting_speeds_mph is not None else np.arange(20.0, 161.0, 20.0))
     for (lv, cl), m, sim in zip(combos, models, sims):
         crit, reals, _ = _linear_critical_speed(m, speeds, geometry, workers, scheduler, progress)
         hunt = hunting_speed(m, geometry, hunt_speeds, initial_excursion=hunting_excursion, workers=workers,

@@ -19,6 +19,14 @@ from .statlin import StatisticalLinearization
 __all__ = ["StabilitySweep", "stability_sweep", "mac"]
 
 
+def speed_range(speeds_mph) -> list:
+    """The speeds of a sweep as floats; fewer than two, not increasing or not positive is an error."""
+    speeds = [float(v) for v in speeds_mph]
+    if len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
+        raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds}")
+    return speeds
+
+
 def mac(a, b) -> float:
     """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) of two complex mode shapes."""
     return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
@@ -141,9 +149,7 @@ def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, worker
     -------
     StabilitySweep
     """
-    speeds = [float(v) for v in speeds_mph]
-    if len(speeds) < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
-        raise ValueError(f"the speed range must hold at least two increasing positive speeds, got {speeds_mph}")
+    speeds = speed_range(speeds_mph)
     if gains == "fixed" and fixed_gains is None:
         raise ValueError("a fixed-gain sweep needs fixed_gains")
     rows, changes, branch, eigs, shapes = [], [], [], [], []
