@@ -7,7 +7,7 @@ from .cli import CLIError, _json_safe, _model_for, _speed_range
 
 #: the studies' CLI names and one line each (the functions are in railgen.solvers.studies)
 STUDY_HELP = {
-    "speed-sweep": "least damped mode against speed and the critical speed",
+    "speed-sweep": "the SL branch in speed: tracked modes and the critical speed (crossing or fold)",
     "profiles": "Heumann against new AAR wheel: critical speeds, effective conicity (6.2.1)",
     "track-classes": "truck and carbody acceleration rms and PSDs on classes 4-6 (6.2.2)",
     "clearances": "the seven axle-clearance cases of Table 6.2 at one speed (6.2.3)",
@@ -46,7 +46,7 @@ def _run_study(args):
     if name not in S.STUDIES:
         raise CLIError(f"unknown study {name!r}; known studies: {', '.join(S.STUDIES)}")
     par = {"workers": args.workers, "scheduler": args.scheduler, "progress": False if args.json else None}
-    grid = "thesis" if args.thesis_grid else "dense"
+    grid = args.grid
     speeds = _speed_range(args.speeds_mph) if args.speeds_mph else None
     if name in ("speed-sweep", "profiles", "breakout", "hardening", "hunting") and speeds is None:
         raise CLIError(f"study {name} needs --speeds-mph START:STOP:STEP")
@@ -189,7 +189,10 @@ def add_parsers(sub) -> None:
     s.add_argument("--levels", default="general,linear_creep,thesis,small_angle")
     s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
     s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")
-    s.add_argument("--thesis-grid", action="store_true", help="0.4-10 Hz, 50 log points (Chapter 5)")
+    s.add_argument("--grid", default="thesis", choices=("thesis", "dense"),
+                   help="SL frequency grid: thesis (default; 0.4-10 Hz, 50 log points, Chapter 5) or dense")
+    s.add_argument("--thesis-grid", dest="grid", action="store_const", const="thesis",
+                   help="the same as --grid thesis (the default)")
     _parallel_options(s)
     s.add_argument("--out", help="folder for <study>.csv and <study>.json")
     s.add_argument("--csv", help="write the table as CSV to this file")

@@ -1,10 +1,12 @@
 """The benchmark harness of ``railgen bench``: each timing with its baseline in the same run.
 
 Keys: ``statlin_half_s``, ``statlin_full_s`` (one SL solve at 40 mph, Heumann, Gaussian, class 6, thesis grid) and
-``stability_sweep_21_s`` (21 speeds 30-130 mph with the critical speed), each with ``baseline_<key>``: the same job
-the straightforward way, one complex solve per frequency in a Python loop and a damped fixed point
-sigma <- (sigma + sigma_c)/2 (the plain fixed point oscillates on this model and never converges), and for the sweep
-a bisection of the critical speed.
+``critical_speed_continuation_s`` (the branch of fixed points over 30-130 mph by 5 with its tracked modes and the
+critical speed located on it), each with ``baseline_<key>``: for one SL the same job the straightforward way, one
+complex solve per frequency in a Python loop and a damped fixed point sigma <- (sigma + sigma_c)/2 (the plain fixed
+point oscillates on this model and never converges); for the branch, the sweep of the previous release (Anderson at
+each speed from the previous solution, Brent between the last stable and the first failed speed), which does not
+follow folds, track modes or locate a crossing, so the ratio prices what the branch adds.
 ``simulate_half_100s_s``: 100 s of the nonlinear half carbody at 40 mph (compiled rhs, RK4 in CasADi);
 its baseline lambdifies the sympy equations and runs scipy's ``solve_ivp`` for at most 20 s of wall time, scaled to
 100 s from the simulated time it reached (a lower bound: it slows down further wherever the centreplate sticks).  Times are the best of a few repeats, in seconds.
@@ -15,7 +17,10 @@ import time
 
 import numpy as np
 
-__all__ = ["run_benchmarks", "baseline_statlin"]
+__all__ = ["run_benchmarks", "baseline_statlin", "baseline_sweep", "BENCH_KEYS"]
+
+#: the timed jobs, each with ``baseline_<key>`` and ``ratio_<key>`` (baseline / railgen)
+BENCH_KEYS = ("statlin_half_s", "statlin_full_s", "critical_speed_continuation_s", "simulate_half_100s_s")
 
 
 def baseline_statlin(model, speed_mph: float, tol: float = 1e-4, max_iterations: int = 300):
@@ -44,28 +49,34 @@ def baseline_statlin(model, speed_mph: float, tol: float = 1e-4, max_iterations:
 
 
 def baseline_sweep(model, speeds, max_iterations=60):
-    """The sweep the straightforward way: baseline SL at each speed, the rightmost eigenvalue of its equivalent
-    system, then bisection of the bracketing interval to 0.01 mph (the same job as the sweep: a critical speed)."""
+    """The sweep as railgen did it before the branch (the previous release): at each speed the Anderson iteration
+    from the previous speed's solution, the rightmost eigenvalue where it converged, and the critical speed by
+    Brent's method between the last speed with a stable solution and the first without one (a failed iteration
+    counted as unstable), with fresh iterations inside the bracket."""
+    from scipy.optimize import brentq
+
     from .solvers.stability import modes
     from .solvers.statlin import StatisticalLinearization
 
-    def real_part(v):
-        _, sigma = baseline_statlin(model, v, max_iterations=max_iterations)
-        sl = StatisticalLinearization(model, speed_mph=v, grid="thesis")
-        try:
-            M, C, K = sl.matrices(sl.gains(sigma))[:3]
-        except ValueError:
-            return 1.0
-        return float(np.max(modes(M, C, K)["eigenvalues"].real))
+    def real_part(v, sigma0=None):
+        sl = StatisticalLinearization(model, speed_mph=v, grid="thesis", scheme="anderson",
+                                      max_iterations=max_iterations)
+        fp = sl.fixed_point(sigma0)
+        if not fp.converged:
+            return np.inf, None
+        M, C, K = sl.matrices(sl.gains(fp.sigma))[:3]
+        return float(np.max(modes(M, C, K)["eigenvalues"].real)), fp.sigma
 
-    reals = [real_part(v) for v in speeds]
+    reals, sigma, branch = [], None, []
+    for v in speeds:
+        r, s = real_part(v, sigma)
+        reals.append(r)
+        branch.append(s)
+        sigma = s if s is not None else sigma
     for k in range(len(speeds) - 1):
         if reals[k] < 0 <= reals[k + 1]:
-            lo, hi = speeds[k], speeds[k + 1]
-            while hi - lo > 0.01:
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if real_part(mid) < 0 else (lo, mid)
-            return 0.5 * (lo + hi)
+            start = branch[k]
+            return brentq(lambda v: min(real_part(v, start)[0], 1.0), speeds[k], speeds[k + 1], xtol=0.05)
     return None
 
 
@@ -159,10 +170,13 @@ def run_benchmarks(repeat: int = 3, simulation_budget_s: float = 20.0) -> dict:
         out[f"baseline_{key}"], _ = _best(lambda: baseline_statlin(model, 40), 1)
         out[f"{key}_iterations"] = res.iterations
     speeds = np.linspace(30, 130, 21)
-    out["stability_sweep_21_s"], sw = _best(lambda: stability_sweep(half, speeds, grid="thesis"), max(1, repeat - 1))
-    out["baseline_stability_sweep_21_s"], crit_b = _best(lambda: baseline_sweep(half, speeds), 1)
+    out["critical_speed_continuation_s"], sw = _best(lambda: stability_sweep(half, speeds, grid="thesis"),
+                                                     max(1, repeat - 1))
+    out["baseline_critical_speed_continuation_s"], crit_b = _best(lambda: baseline_sweep(half, speeds), 1)
     out["baseline_critical_speed_mph"] = crit_b
     out["critical_speed_mph"] = sw.critical_speed_mph
+    out["critical_kind"] = (sw.critical or {}).get("kind")
+    out["branch_points"] = len(sw.branch["speed_mph"])
     from .solvers.simulate import linear_geometry_table, simulate
     table = linear_geometry_table(half, 0.1, 2.5, 0.04)
     half.compiled_rhs()                                   # build output, made once and cached (not timed)
@@ -170,6 +184,6 @@ def run_benchmarks(repeat: int = 3, simulation_budget_s: float = 20.0) -> dict:
     taken, reached = baseline_simulation(100.0, budget_s=simulation_budget_s)
     out["baseline_simulate_half_100s_s"] = taken * 100.0 / max(reached, 1e-9)
     out["baseline_simulate_half_100s_reached_s"] = reached      # < 100: the baseline is a lower bound
-    for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s", "simulate_half_100s_s"):
+    for key in BENCH_KEYS:
         out[f"ratio_{key}"] = out[f"baseline_{key}"] / out[key]
     return out

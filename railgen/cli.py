@@ -163,8 +163,8 @@ def _model_for(vehicle: str):
 
 
 def _sl_options(args, model=None) -> dict:
-    o = {"profile": args.profile, "pdf": args.pdf, "track_class": args.track_class,
-         "grid": "thesis" if args.thesis_grid else "dense", "scheme": args.scheme}
+    o = {"profile": args.profile, "pdf": args.pdf, "track_class": args.track_class, "grid": args.grid,
+         "scheme": args.scheme}
     if getattr(args, "geometry", None):
         from .solvers.simulate import geometry_from_spec
         o["geometry"], _ = geometry_from_spec(model, args.geometry)
@@ -188,9 +188,10 @@ def _run_case(args, solve):
 
 
 def _cmd_statlin(args: argparse.Namespace) -> int:
-    from .solvers.statlin import statlin
+    from .solvers.statlin import SLStatus, statlin
 
-    model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, **_sl_options(args, m)))
+    model, res, _ = _run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, start_mph=args.start_mph,
+                                                      **_sl_options(args, m)))
     if args.plot and res.converged:
         from .plots import plot_acceleration_psd, plot_psd_comparison
         psd = {k: {"simulation": None, args.pdf: {"frequency_hz": res.frequencies_hz, "psd": v}}
@@ -202,7 +203,12 @@ def _cmd_statlin(args: argparse.Namespace) -> int:
             print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
         print(f"{model.name}: {args.geometry or args.profile}, {args.pdf}, class {args.track_class}, {args.speed_mph} mph: "
-              f"{res.message} after {res.iterations} iterations")
+              f"{res.status}: {res.message} ({res.iterations} iterations, residual {res.residual:.2g})")
+        if res.branch:
+            b = res.branch
+            folds = ", ".join(f"{v:.2f}" for v in b["folds_mph"]) or "none"
+            print(f"  reached along the branch from {b['start_mph']:g} mph ({b['points']} points; folds at {folds} "
+                  "mph)")
         for k, v in res.rms.items():
             print(f"  rms {k:22s} {v:.5g}")
         for k, v in res.acceleration_rms_g.items():
@@ -210,7 +216,7 @@ def _cmd_statlin(args: argparse.Namespace) -> int:
         if res.least_damped:
             ld = res.least_damped
             print(f"  least damped mode: {ld['frequency_hz']:.3f} Hz, damping ratio {ld['damping_ratio']:.4f}")
-    return 0 if res.converged else 1
+    return 0 if res.status == SLStatus.STABLE else 1
 
 
 def _speed_range(text: str) -> list:
@@ -229,27 +235,68 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     from .solvers.sweep import stability_sweep
 
     speeds = _speed_range(args.speeds_mph)
-    model, sw, _ = _run_case(args, lambda m: stability_sweep(m, speeds, **_sl_options(args, m)))
+    model = _model_for(args.vehicle)
+    try:
+        sw = stability_sweep(model, speeds, start_mph=args.start_mph, **_sl_options(args, model))
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if args.json:
+        out = sw.to_dict()
+        out["inputs"]["vehicle"] = args.vehicle
+        if getattr(args, "geometry", None):
+            out["inputs"]["geometry"] = args.geometry
+        print(json.dumps(_json_safe(out), indent=2))
     if args.plot:
-        from .plots import plot_least_damped, plot_mode_shape, plot_root_locus
+        from .plots import plot_mode_shape, plot_root_locus, save_figure, plot_sl_branch, plot_tracked_modes
         from .solvers.studies import sweep_curves
         c = {model.name: sweep_curves(sw)}
-        written = plot_least_damped(c, args.plot) + plot_root_locus(c, args.plot)
+        written = save_figure(plot_tracked_modes(sw), args.plot, "tracked_modes")
+        written += save_figure(plot_sl_branch(sw), args.plot, "sl_branch")
+        written += plot_root_locus(c, args.plot)
         if c[model.name]["mode_shape"]:
             written += plot_mode_shape(c[model.name]["mode_shape"], args.plot)
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
-        for v, r in zip(sw.speeds_mph, sw.least_damped):
-            if r["frequency_hz"] is None:
-                print(f"  {v:6.1f} mph: {r['message']}")
-                continue
-            flag = " (another mode is now the least damped)" if r["mode_change"] else ""
-            note = "" if r["converged"] else f"  [{r['message']}]"
-            print(f"  {v:6.1f} mph: {r['frequency_hz']:.3f} Hz, damping ratio {r['damping_ratio']:+.4f}{flag}{note}")
-        crit = sw.critical_speed_mph
-        print(f"critical speed: {crit:.2f} mph" if crit is not None else "no critical speed in the range")
+        _print_sweep(model, sw)
     return 0
+
+
+def _print_sweep(model, sw):
+    """The text form of a stability sweep: per speed, the status and the tracked modes; the critical speed."""
+    main = [k for k in sw.modes if k.startswith("kinematic")] + \
+        [k for k in sw.modes if k.startswith("carbody") or (k.startswith("truck") and "lateral" in k)]
+    print(f"{model.name}: {sw.inputs['profile']}, {sw.inputs['pdf']}, class {sw.inputs['track_class']}, "
+          f"{sw.inputs['grid']} grid; branch from {sw.inputs['start_mph']:g} mph")
+    head = "".join(f"  {k[:18]:>18s}" for k in main)
+    print(f"  {'speed':>7s} {'status':13s} {'least damped mode':24s}{head}")
+    print(f"  {'[mph]':>7s} {'':13s} {'(Hz, damping ratio)':24s}" + "".join(f"  {'real [1/s] @ Hz':>18s}" for _ in main))
+    for k, (v, st, ld) in enumerate(zip(sw.speeds_mph, sw.status, sw.least_damped)):
+        if ld["frequency_hz"] is None:
+            print(f"  {v:7.1f} {st:13s}")
+            continue
+        cells = "".join(f"  {sw.modes[m]['real'][k]:+8.3f} @ {sw.modes[m]['frequency_hz'][k]:5.2f}" for m in main)
+        desc = f"{ld['mode']} {ld['frequency_hz']:.2f}, {ld['damping_ratio']:+.4f}"
+        print(f"  {v:7.1f} {st:13s} {desc:24s}{cells}")
+    if sw.folds:
+        print("folds of the branch [mph]: " + ", ".join(f"{f['speed_mph']:.2f} ({f['turns']}, "
+                                                      f"{'stable' if f['stable'] else 'unstable'})" for f in sw.folds))
+    c = sw.critical
+    if c is None:
+        print("no critical speed in the range (the branch stays stable)")
+    elif c["kind"] == "crossing":
+        print(f"critical speed: {c['speed_mph']:.2f} mph: the {c['mode']} mode crosses into instability at "
+              f"{c['frequency_hz']:.3f} Hz" + (f" (the branch folds before it at "
+                                               f"{', '.join(f'{v:.2f}' for v in c['folds_before_mph'])} mph)"
+                                               if c["folds_before_mph"] else ""))
+    elif c["kind"] == "fold":
+        j = c["jump_to"] or {}
+        print(f"critical speed: {c['speed_mph']:.2f} mph: the stable branch ends in a fold; the solution jumps to an "
+              f"{j.get('status', 'unstable')} branch ({j.get('mode') or 'mode'} real part {j.get('real', float('nan')):+.3f} "
+              f"1/s)" + (f"; two stationary solutions coexist between {c['hysteresis_mph'][0]:.2f} and "
+                         f"{c['hysteresis_mph'][1]:.2f} mph (hysteresis)" if c.get("hysteresis_mph") else ""))
+    else:
+        print(f"critical speed: {c['speed_mph']:.2f} mph ({c.get('note', c['kind'])})")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -293,8 +340,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         out["saved"] = str(folder)
     if args.plot:
         from .plots import plot_pdf_comparison, plot_psd_comparison
+        from .solvers.geometry_gains import axle_clearance
         from .solvers.statistics import histogram_pdf
-        from .solvers.statlin import StatisticalLinearization
         psds, pdfs = {}, {}
         for k, v in sim.z.items():
             x = v[start:]
@@ -305,8 +352,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             c, h, _ = histogram_pdf(x)
             pdfs[k] = {"simulation": {"x": c, "density": h}, "rms": stats_[k].rms}
         written = plot_psd_comparison(psds, args.plot, "simulation_psd")
-        written += plot_pdf_comparison(pdfs, args.plot, StatisticalLinearization._axle_clearance(model),
-                                       "simulation_pdf")
+        written += plot_pdf_comparison(pdfs, args.plot, axle_clearance(model), "simulation_pdf")
         out["plots"] = [str(p) for p in written]
     if args.json:
         print(json.dumps(_json_safe(out), indent=2))
@@ -339,19 +385,32 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(_json_safe(r), indent=2))
     else:
-        for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s", "simulate_half_100s_s"):
-            print(f"{key:22s} {r[key] * 1e3:9.2f} ms   baseline {r['baseline_' + key] * 1e3:9.1f} ms   "
-                  f"ratio {r['ratio_' + key]:5.1f}x")
+        from .bench import BENCH_KEYS
+        for key in BENCH_KEYS:
+            print(f"{key:30s} {r[key] * 1e3:9.2f} ms   baseline {r['baseline_' + key] * 1e3:9.1f} ms   "
+                  f"ratio {r['ratio_' + key]:5.2f}x")
+        print(f"critical speed {r['critical_speed_mph']:.2f} mph ({r['critical_kind']}, {r['branch_points']} branch "
+              f"points); the previous sweep's: {r['baseline_critical_speed_mph']}")
     return 0
 
 
 def _add_case_options(p, speed: bool):
     p.add_argument("--vehicle", default="half", help="half (default) or full")
     p.add_argument("--profile", default="heumann", help="heumann (default) or new_aar")
-    p.add_argument("--pdf", default="gaussian", help="density of the inputs to the nonlinearities (gaussian)")
+    p.add_argument("--pdf", default="gaussian", help="density of the inputs to the nonlinearities: gaussian "
+                   "(default), trapezoidal, trapezoidal_gaussian or a registered density")
     p.add_argument("--track-class", type=int, default=6, help="FRA class 1-6 (default 6)")
-    p.add_argument("--thesis-grid", action="store_true", help="0.4-10 Hz, 50 log points, trapezoidal (Chapter 5)")
-    p.add_argument("--scheme", default="anderson", help="anderson (default) or thesis ((4.26)-(4.27))")
+    p.add_argument("--grid", default="thesis", choices=("thesis", "dense"),
+                   help="frequency grid: thesis (default; 0.4-10 Hz, 50 log points, trapezoidal, Chapter 5) or "
+                   "dense (0.05-40 Hz, 801 points, with its quadrature error)")
+    p.add_argument("--thesis-grid", dest="grid", action="store_const", const="thesis",
+                   help="the same as --grid thesis (the default)")
+    p.add_argument("--scheme", default="newton", choices=("newton", "anderson", "thesis"),
+                   help="how sigma = S(sigma) is solved: newton (default, exact Jacobian), anderson, or thesis "
+                   "(the listing's (4.26)-(4.27))")
+    p.add_argument("--start-mph", type=float, default=30.0,
+                   help="speed where the branch of fixed points starts (default 30); higher speeds are reached by "
+                   "continuation")
     p.add_argument("--geometry", help="a wheel/rail geometry whose describing functions replace the Appendix D "
                    "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
     p.add_argument("--json", action="store_true")
@@ -394,12 +453,17 @@ def build_parser() -> argparse.ArgumentParser:
     mo.set_defaults(func=_cmd_models)
 
     st = sub.add_parser("statlin", help="statistical linearization of a generated model on random track",
-                        description="Gaussian statistical linearization (Chapter 4): rms of every nonlinearity "
-                        "input, accelerations, least damped mode.  Exit 1 when there is no stationary solution.")
+                        description="Statistical linearization (Chapters 4-5) at one speed, reached along the "
+                        "branch of fixed points from --start-mph: status (stable, unstable, fold, not_converged, "
+                        "out_of_table), rms of every nonlinearity input, accelerations, least damped mode.  Exit 1 "
+                        "unless the status is stable (a stationary response).")
     _add_case_options(st, speed=True)
     st.set_defaults(func=_cmd_statlin)
 
-    sb = sub.add_parser("stability", help="least damped mode against speed and the critical speed")
+    sb = sub.add_parser("stability", help="the SL branch in speed, its tracked modes and the critical speed",
+                        description="Follows the branch of SL fixed points in speed (pseudo-arclength continuation), "
+                        "tracks the modes by their shapes and locates the critical speed where a tracked mode crosses "
+                        "zero, or where the stable branch ends in a fold.")
     _add_case_options(sb, speed=False)
     sb.add_argument("--speeds-mph", default="30:130:5", help="START:STOP:STEP (default 30:130:5)")
     sb.set_defaults(func=_cmd_stability)

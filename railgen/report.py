@@ -167,11 +167,22 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
         W.p(f"\n**{v} mph**, Heumann wheel, class 6, Gaussian densities ({r.message}):\n")
         W.table(rows, ["quantity", "thesis", "railgen", "difference_%", "source"])
         W.csv(rows, f"{tab}_gaussian")
-    W.p("\nIteration counts differ by scheme: railgen's default is Anderson acceleration in log sigma to a 1e-4 "
-        "relative residual; the thesis's tolerance is not stated.")
+    W.p("\nrailgen solves the SL condition sigma = S(sigma) by Newton's method with the exact Jacobian (to 1e-9 in "
+        "log sigma), reaching each speed along the branch of fixed points from 30 mph; its iteration counts are "
+        "Newton steps at the speed.  The thesis's scheme (4.26)-(4.27), as its listing has it, for comparison:\n")
+    rows = []
+    for v in (40, 60):
+        th = statlin(half, profile="heumann", pdf="gaussian", speed_mph=v, track_class=6, grid="thesis",
+                     scheme="thesis", max_iterations=200)
+        rows.append({"speed_mph": v, "scheme": "thesis (listing)", "status": str(th.status), "iterations": th.iterations,
+                     "newton_iterations": sl[(v, "gaussian")].iterations,
+                     "max_rms_difference_pct": max(abs(th.rms[n] / sl[(v, "gaussian")].rms[n] - 1) * 100 for n in names)
+                     if th.converged else None})
+    W.table(rows)
+    W.csv(rows, "iteration_schemes")
     rows = []
     for (v, pdf), r in sl.items():
-        rows.append({"speed_mph": v, "pdf": pdf, "converged": r.converged, "iterations": r.iterations,
+        rows.append({"speed_mph": v, "pdf": pdf, "status": str(r.status), "iterations": r.iterations,
                      **{n: r.rms.get(n) for n in names}})
     W.p("\nAll three densities (Tables 5.3-5.5 of the thesis are held out; railgen's numbers only):\n")
     W.table(rows)
@@ -209,26 +220,23 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
 
     # --- 6.1 half against full ------------------------------------------------------------------------------------
     W.h("6.1 Half against full carbody (Table 6.1)")
-    W.p("The thesis compares at 95 mph, below its half carbody's critical speed (new AAR wheel, trapezoidal). "
-        "Where railgen's half carbody has no stationary solution at 95 mph, the comparison is made at the highest "
-        "speed of 95, 90, 85, 80 mph at which both models have one, and the report says so.")
-    for v in (95.0, 90.0, 85.0, 80.0):
-        try:
-            hf = S.half_vs_full(half, full, v, "new_aar", "trapezoidal", 6, "thesis", **par)
-        except ValueError as exc:
-            W.p(f"- {v:g} mph: {exc}")
-            continue
-        W.p(f"\n**{v:g} mph**:\n")
-        W.table(hf.table)
-        W.table(hf.summary)
-        W.csv(hf, "table_6_1")
-        W.figures_of(hf.plot(figs), "Figure 6.1")
-        break
+    W.p("At 95 mph, as the thesis (new AAR wheel, trapezoidal densities, class 6), each model's speed reached along "
+        "its branch of fixed points from 30 mph:\n")
+    hf = S.half_vs_full(half, full, 95.0, "new_aar", "trapezoidal", 6, "thesis", **par)
+    W.table(hf.table)
+    W.table(hf.summary, ["model", "status", "real", "imag", "damping_ratio", "frequency_hz"])
+    W.csv(hf, "table_6_1")
+    W.figures_of(hf.plot(figs), "Figure 6.1")
 
     # --- 6.2.1 profiles ---------------------------------------------------------------------------------------
     W.h("6.2.1 Wheel profiles (Figures 6.2, 6.3)")
     pc = S.profile_comparison(half, speeds, ("new_aar", "heumann"), "trapezoidal", 6, "thesis", **par)
-    W.table(pc.summary)
+    W.p("Each profile's branch of SL fixed points is followed in speed (pseudo-arclength continuation through its "
+        "folds), its modes tracked by shape; the critical speed is the first loss of stability on the path an "
+        "accelerating vehicle takes: a tracked mode crossing zero, or a fold of the stable branch from which the "
+        "solution jumps to an unstable one (then the hysteresis interval is given).\n")
+    W.table(pc.summary, ["case", "critical_speed_mph", "critical_kind", "critical_mode", "critical_frequency_hz",
+                         "hysteresis_mph"])
     W.csv(pc, "profiles")
     W.figures_of(pc.plot(figs), "profiles")
 
@@ -242,7 +250,7 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     W.csv(tc, "track_classes")
     W.figures_of(tc.plot(figs), "Figure 6.4")
     r6 = statlin(half, profile="heumann", pdf="trapezoidal", speed_mph=60.0, track_class=6, grid="thesis")
-    if r6.converged:
+    if r6.status == "stable":
         lam, a, r0 = r6.gains["lambda_1"], *(dict(zip(half.parameter_names, half.parameters()))[k] for k in ("a", "r0"))
         f_kin = 60.0 * 17.6 * np.sqrt(lam / (a * r0)) / (2 * np.pi)
         W.p("\nKinematic frequency of the leading wheelset at 60 mph, class 6, from its converged equivalent "
@@ -252,7 +260,7 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     ratios = []
     r80 = {c: statlin(half, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, track_class=c, grid="thesis")
            for c in (6, 4)}
-    if all(r.converged for r in r80.values()):
+    if all(r.status == "stable" for r in r80.values()):
         g6, g4 = r80[6].gains, r80[4].gains
         for key, gain in (("longitudinal_stiffness", "k_yaw_stroke_1"), ("lateral_stiffness", "k_lateral_stroke_1"),
                           ("gravitational_stiffness", "k_g_1"), ("effective_conicity", "lambda_1")):
@@ -262,16 +270,15 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     else:
         W.p("\n80 mph: " + "; ".join(f"class {c}: {r.message}" for c, r in r80.items()))
     hs = S.hardening_study(half, speeds, (6, 4), "new_aar", "trapezoidal", "thesis", **par)
-    W.table(hs.summary, ["case", "spring", "track_class", "critical_speed_mph"])
+    W.table(hs.summary, ["case", "spring", "track_class", "critical_speed_mph", "critical_kind", "critical_mode"])
     W.csv(hs, "hardening")
     W.figures_of(hs.plot(figs), "hardening")
 
     # --- 6.2.3 clearances -------------------------------------------------------------------------------------
     W.h("6.2.3 Axle clearances (Table 6.2, Figure 6.7)")
     cl = S.clearance_study(half, 80.0, None, "new_aar", "trapezoidal", 6, "thesis", speeds_mph=speeds, **par)
-    W.table(cl.table, ["case", "factor_axle_1", "factor_axle_2", "factor_axle_3", "converged", "real",
-                       "damping_ratio", "frequency_hz"])
-    W.table([s for s in cl.summary if "critical_speed_mph" in s])
+    W.table(cl.table, ["case", "factor_axle_1", "factor_axle_2", "factor_axle_3", "status", "critical_mode",
+                       "damping_ratio", "frequency_hz", "critical_speed_mph", "critical_kind"])
     for n in cl.notes:
         W.p(f"Note: {n}.")
     W.csv(cl, "table_6_2")
@@ -280,7 +287,7 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     # --- 6.2.4 breakout ---------------------------------------------------------------------------------------
     W.h("6.2.4 Centreplate breakout torque")
     bo = S.breakout_study(half, speeds, (1.0e5, 1.0e4), "new_aar", "trapezoidal", 6, "thesis", **par)
-    W.table(bo.summary, ["case", "breakout_torque_lbin", "critical_speed_mph"])
+    W.table(bo.summary, ["case", "breakout_torque_lbin", "critical_speed_mph", "critical_kind", "critical_mode"])
     W.csv(bo, "breakout")
     W.figures_of(bo.plot(figs), "breakout")
 

@@ -7,6 +7,7 @@ Densities are pluggable: a :class:`Density` gives p(x; sigma) and its support; :
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -14,7 +15,8 @@ from scipy import integrate, special
 
 __all__ = ["Density", "GAUSSIAN", "DENSITIES", "register_density", "density", "describing_gain",
            "deadband_gain", "hardening_gain", "coulomb_gain", "deadband_force", "hardening_force",
-           "trapezoid_shape", "trapezoidal_density", "trapezoidal_deadband_gain", "blend_weight"]
+           "trapezoid_shape", "trapezoidal_density", "trapezoidal_deadband_gain", "trapezoidal_hardening_table",
+           "trapezoidal_hardening_gain", "speed_blend_weight"]
 
 
 @dataclass(frozen=True)
@@ -178,13 +180,52 @@ def coulomb_gain(breakout, sigma, sigma_low=0.0):
     return np.sqrt(2.0 / np.pi) * breakout / s
 
 
-def blend_weight(sigma, a):
-    """Share of the trapezoidal gain in the ``trapezoidal_gaussian`` density (Section 5.3.2).
+def speed_blend_weight(speed_mph, low_mph: float, high_mph: float):
+    """Share of the trapezoidal gains in the ``trapezoidal_gaussian`` densities at a speed (Section 5.3.2).
 
-    Gaussian at low rms (weight 0 up to a/sqrt(6), where the triangle of case 2 reaches the clearance), trapezoidal at
-    high rms (weight 1 from a/sqrt(3), the uniform density of case 4), a smooth cosine step between: the thesis
-    proposes Gaussian gains at low speed, trapezoidal at high and "a smoothing ... at intermediate speeds".
+    The seed: "use Gaussian density function at low speed, trapezoidal density function at high speed with a
+    smoothing of the describing function table at intermediate speeds to avoid discontinuities".  The weight is 0
+    up to ``low_mph``, 1 from ``high_mph``, and a cosine step between (continuous with its slope, so the SL branch
+    in speed has no kink from the blend).
+
+    Parameters
+    ----------
+    speed_mph : float or array_like
+    low_mph, high_mph : float
+        Where the Gaussian and the trapezoidal gains hold alone; ``low_mph < high_mph``.
+
+    Returns
+    -------
+    float or numpy.ndarray
     """
-    lo, hi = a / np.sqrt(6.0), a / np.sqrt(3.0)
-    t = np.clip((np.asarray(sigma, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+    if not 0 < low_mph < high_mph:
+        raise ValueError(f"the trapezoidal_gaussian blend needs 0 < low_mph < high_mph, got ({low_mph}, {high_mph})")
+    t = np.clip((np.asarray(speed_mph, dtype=float) - low_mph) / (high_mph - low_mph), 0.0, 1.0)
     return 0.5 - 0.5 * np.cos(np.pi * t)
+
+
+@lru_cache(maxsize=64)
+def trapezoidal_hardening_table(k1: float, k2: float, d: float):
+    """Gains of the hardening spring (2.7) under the trapezoidal density whose fixed parameter is its linear range d,
+    by quadrature of (4.17) on 241 values of sigma uniform in log sigma over three decades each side of d.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        log sigma and the gains.
+    """
+    grid = np.exp(np.linspace(np.log(d) - 3 * np.log(10.0), np.log(d) + 3 * np.log(10.0), 241))
+    dens = trapezoidal_density(d)
+    vals = [describing_gain(lambda x: hardening_force(x, k1, k2, d), s_, dens, kinks=[d]) for s_ in grid]
+    return np.log(grid), np.array(vals)
+
+
+def trapezoidal_hardening_gain(k1: float, k2: float, d: float, sigma: float) -> float:
+    """The hardening spring's trapezoidal-density gain at rms ``sigma``: :func:`trapezoidal_hardening_table`
+    interpolated linearly in log sigma; outside the table is an error."""
+    lg, vals = trapezoidal_hardening_table(float(k1), float(k2), float(d))
+    ls = np.log(sigma)
+    if not lg[0] <= ls <= lg[-1]:
+        raise ValueError(f"yaw stroke rms {sigma:.3g} rad outside the trapezoidal gain table of the hardening spring "
+                         f"({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})")
+    return float(np.interp(ls, lg, vals))

@@ -15,10 +15,10 @@ from __future__ import annotations
 import numpy as np
 from scipy import integrate
 
-from .describing import GAUSSIAN, Density, trapezoidal_density
+from .describing import DENSITIES, GAUSSIAN, Density, trapezoidal_density
 from .wheel_rail_gains import GAIN_COLUMNS, GeometryGainTable
 
-__all__ = ["describing_table", "geometry_function_values", "excursion_density"]
+__all__ = ["describing_table", "geometry_function_values", "excursion_density", "axle_clearance"]
 
 
 def geometry_function_values(model, geometry) -> dict:
@@ -29,13 +29,25 @@ def geometry_function_values(model, geometry) -> dict:
     return dict(zip(model.manifest["geometry_functions"], vals))
 
 
-def excursion_density(pdf: str, clearance: float | None = None) -> Density:
-    """The density of the wheelset excursion for the geometry gains: Gaussian, or trapezoidal with the axle
-    clearance as its fixed parameter (Section 5.3).
+def axle_clearance(model) -> float | None:
+    """The first wheelset's primary lateral clearance [in], the trapezoidal density's fixed parameter for the
+    excursions (Section 5.3); None when the model has no dead-band primary lateral spring."""
+    P = dict(zip(model.parameter_names, model.parameters()))
+    for info in model.manifest["nonlinear_elements"].values():
+        if info["kind"] == "deadband_spring":
+            return float(P[info["parameters"]["clearance"]])
+    return None
+
+
+def excursion_density(pdf, clearance: float | None = None) -> Density:
+    """The density of the wheelset excursion for the geometry gains: Gaussian, trapezoidal with the axle
+    clearance as its fixed parameter (Section 5.3), or any registered density.
 
     Parameters
     ----------
-    pdf : {"gaussian", "trapezoidal"}
+    pdf : str or Density
+        ``gaussian``, ``trapezoidal``, the name of a density registered with
+        :func:`railgen.solvers.describing.register_density`, or a :class:`Density`.
     clearance : float, optional
         The trapezoid's fixed parameter [in]; required for ``trapezoidal``.
 
@@ -43,13 +55,18 @@ def excursion_density(pdf: str, clearance: float | None = None) -> Density:
     -------
     Density
     """
+    if isinstance(pdf, Density):
+        return pdf
     if pdf == "gaussian":
         return GAUSSIAN
     if pdf == "trapezoidal":
         if clearance is None:
             raise ValueError("the trapezoidal density needs its fixed parameter: the axle clearance")
         return trapezoidal_density(clearance)
-    raise ValueError(f"unknown density {pdf!r} for geometry gains; known: gaussian, trapezoidal")
+    if pdf in DENSITIES:
+        return DENSITIES[pdf]
+    raise ValueError(f"unknown density {pdf!r} for geometry gains; known: gaussian, trapezoidal, "
+                     f"{', '.join(k for k in DENSITIES if k != 'gaussian') or '(none registered)'}")
 
 
 def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, clearance: float | None = None,
@@ -61,8 +78,9 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
     model : railgen.models.GeneratedModel
     geometry : numpy.ndarray
         The table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
-    pdf : {"gaussian", "trapezoidal"}
-        ``trapezoidal`` uses the fixed parameter ``clearance`` (the axle clearance, Section 5.3).
+    pdf : str or Density
+        ``gaussian``, ``trapezoidal`` (fixed parameter ``clearance``, the axle clearance, Section 5.3) or a
+        registered density (see :func:`excursion_density`).
     sigmas : array_like, optional
         rms excursions of the table rows (default 0.005-0.40 in by 0.005).
     tail : float
@@ -90,4 +108,4 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
                              f"table ({x[0]:g} to {x[-1]:g} in); extend the table or stop at a smaller sigma")
         den = integrate.trapezoid(x * x * w, x)
         rows.append([integrate.trapezoid(x * funcs[c] * w, x) / den for c in GAIN_COLUMNS])
-    return GeometryGainTable(profile, pdf, sigmas, np.array(rows))
+    return GeometryGainTable(profile, dens.name if isinstance(pdf, Density) else pdf, sigmas, np.array(rows))

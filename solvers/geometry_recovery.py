@@ -61,7 +61,7 @@ from pathlib import Path
 import numpy as np
 from scipy import linalg, optimize
 
-from .geometry_gains import describing_table, excursion_density, geometry_function_values
+from .geometry_gains import axle_clearance, describing_table, excursion_density, geometry_function_values
 from .wheel_rail_gains import GAIN_COLUMNS, PROFILES, geometry_gains
 
 __all__ = ["RecoveredGeometry", "OddFunctionFit", "gain_kernels", "contact_functions", "centred_contact_angle",
@@ -758,12 +758,11 @@ def recover_geometry(model, profile: str, clearance: float | None = None, alphas
 
 
 def _axle_clearance(model) -> float:
-    P = dict(zip(model.parameter_names, model.parameters()))
-    for info in model.manifest["nonlinear_elements"].values():
-        if info["kind"] == "deadband_spring":
-            return float(P[info["parameters"]["clearance"]])
-    raise ValueError(f"model {model.name} has no primary lateral dead band: give the trapezoidal density's fixed "
-                     "parameter (clearance=) explicitly")
+    clearance = axle_clearance(model)
+    if clearance is None:
+        raise ValueError(f"model {model.name} has no primary lateral dead band: give the trapezoidal density's fixed "
+                         "parameter (clearance=) explicitly")
+    return clearance
 
 
 # --- files ----------------------------------------------------------------------------------------------------------

@@ -3,27 +3,35 @@
 Every nonlinearity is replaced by a gain that depends on the rms of its input (4.17); the equivalent-linear model
 ``eqlin(gains, p, V)`` gives the transfer functions
 H(jw) = [K - w^2 M + jw C]^-1 [B0 + jw B1] e^{-jw tau}  (4.22), (4.63), with the exact axle delays,
-the variances of the inputs z follow by integrating |H_z|^2 S_u over frequency (4.23)-(4.25), and the gains are
-re-evaluated until the rms values agree (4.26)-(4.27).  All frequencies of an iteration are solved at once (stacked
-complex solves).  A converged result whose equivalent system is unstable is reported as hunting, without numbers.
+the variances of the inputs z follow by integrating |H_z|^2 S_u over frequency (4.23)-(4.25), and the rms values
+must reproduce themselves, sigma = S(sigma) (4.26)-(4.27).  All frequencies are solved at once (stacked complex
+solves).  The condition is solved as a system of equations (:mod:`railgen.solvers.fixed_point`: Newton with the
+exact Jacobian by default), and the stability of the equivalent system is judged at the solution only; a single
+speed is reached by continuation along the branch in speed (:mod:`railgen.solvers.continuation`), so that it is the
+same stationary solution as the stability sweep's.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
 import numpy as np
 
-from .describing import (blend_weight, coulomb_gain, deadband_gain, describing_gain, hardening_force,
-                         hardening_gain, trapezoidal_deadband_gain, trapezoidal_density)
-from .stability import modes, least_damped_mode
+from .describing import (DENSITIES, Density, coulomb_gain, deadband_force, deadband_gain, describing_gain,
+                         hardening_force, hardening_gain, speed_blend_weight, trapezoidal_deadband_gain,
+                         trapezoidal_hardening_table)
+from .fixed_point import FixedPoint, SLStatus, solve_fixed_point
+from .stability import least_damped_mode, modes
 from .track import MPH, alignment_psd, alignment_variance
 from .track import track_class as _track_class
-from .wheel_rail_gains import GAIN_COLUMNS, geometry_gains
+from .wheel_rail_gains import GAIN_COLUMNS, OutOfTableError, geometry_gains
 
-__all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "thesis_grid", "default_grid", "G", "PDFS"]
+__all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "thesis_grid",
+           "default_grid", "G", "PDFS", "SLStatus"]
 
-#: densities of the inputs to the nonlinearities (DESIGN.md names)
+#: the built-in densities of the inputs to the nonlinearities (DESIGN.md names); any density registered with
+#: :func:`railgen.solvers.describing.register_density` is accepted too
 PDFS = ("gaussian", "trapezoidal", "trapezoidal_gaussian")
 
 G = 386.4                     # in/s^2
@@ -44,45 +52,60 @@ def default_grid() -> tuple[np.ndarray, str]:
 
 @dataclass(frozen=True)
 class StatlinResult:
-    """The converged statistical linearization (or why there is none).
+    """A statistical linearization at one speed: the fixed point, its status, and the response there.
 
     Attributes
     ----------
     inputs : dict
         The case (model, profile, pdf, speed, track class, grid, scheme).
+    status : SLStatus
+        ``stable`` (a stationary response), ``unstable`` (a fixed point whose equivalent system is unstable: past
+        the critical speed, not a stationary response; its numbers are reported and flagged), ``fold`` (no fixed
+        point on the followed branch at this speed), ``not_converged``, ``out_of_table``.
     converged : bool
+        Whether a fixed point was found (``stable`` or ``unstable``).
     stable : bool
-        Whether the equivalent-linear system at the final gains is asymptotically stable.
+        Whether the equivalent-linear system at the fixed point is asymptotically stable.
     iterations : int
     message : str
+    residual : float
+        max_i |log sigma_c,i - log sigma_i| at the reported rms values.
     rms : dict
-        rms of every nonlinearity input (DESIGN.md names) [in, rad, rad/s]; empty when not converged.
+        rms of every nonlinearity input (DESIGN.md names) [in, rad, rad/s]; empty without a fixed point.
     rms_states : dict
         rms of every coordinate and rate.
     acceleration_rms_g : dict
-        Lateral acceleration rms of trucks and carbody, in g.
+        Lateral acceleration rms of the truck frames' and the carbody's centres of mass, in g, over the grid's
+        frequency band (``inputs["band_hz"]``): -w^2 H of the coordinates y_t and y_c, in track axes, without roll
+        (-h phi) or gravity (g phi) terms; the equivalent system has no response above its band (see
+        :meth:`acceleration_rms_in_band` and docs/accelerations.md).
     gains : dict
-        The equivalent gains at convergence.
+        The equivalent gains at the fixed point.
     least_damped : dict
-        {real, imag, damping_ratio, frequency_hz, mode_shape}.
+        {real, imag, damping_ratio, frequency_hz, mode_shape} of the equivalent system at the fixed point (empty
+        without one: an intermediate iterate's modes mean nothing).
     residual_history : list of float
-        max_i |sigma_c,i - sigma_i| / sigma_i per iteration.
+        The residual per iteration.
     quadrature_error : float
         Estimated relative error of the variances from the frequency grid (0 for the thesis grid, not estimated).
     input_variance_outside_band : float
         Share of the alignment variance outside the frequency band.
     frequencies_hz : numpy.ndarray
     psd : dict
-        One-sided PSD per Hz of every nonlinearity input at convergence.
+        One-sided PSD per Hz of every nonlinearity input at the fixed point.
     acceleration_psd_g : dict
         One-sided PSD per Hz of the truck and carbody lateral accelerations [g^2/Hz].
+    branch : dict
+        How the speed was reached: {start_mph, points, folds_mph} of the continuation (empty for a direct solve).
     """
 
     inputs: dict
+    status: SLStatus
     converged: bool
     stable: bool
     iterations: int
     message: str
+    residual: float = float("nan")
     rms: dict = field(default_factory=dict)
     rms_states: dict = field(default_factory=dict)
     acceleration_rms_g: dict = field(default_factory=dict)
@@ -91,6 +114,7 @@ class StatlinResult:
     residual_history: list = field(default_factory=list)
     quadrature_error: float = 0.0
     input_variance_outside_band: float = 0.0
+    branch: dict = field(default_factory=dict)
     frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     psd: dict = field(default_factory=dict, repr=False)
     acceleration_psd_g: dict = field(default_factory=dict, repr=False)
@@ -99,10 +123,11 @@ class StatlinResult:
     matrices: dict = field(default_factory=dict, repr=False)
 
     def to_dict(self, spectra: bool = False) -> dict:
-        """JSON-ready dict (DESIGN.md fields); ``spectra`` adds frequencies, PSDs, transfer functions (re, im) and
-        the eigenvalues (re, im)."""
+        """JSON-ready dict (DESIGN.md fields, ``status`` as its name); ``spectra`` adds frequencies, PSDs, transfer
+        functions (re, im) and the eigenvalues (re, im)."""
         heavy = ("frequencies_hz", "psd", "acceleration_psd_g", "matrices", "transfer_functions", "eigenvalues")
         d = {k: v for k, v in asdict(self).items() if k not in heavy}
+        d["status"] = str(self.status)
         if spectra:
             d["frequencies_hz"] = self.frequencies_hz.tolist()
             d["psd"] = {k: np.asarray(v).tolist() for k, v in self.psd.items()}
@@ -111,6 +136,22 @@ class StatlinResult:
                                        for k, v in self.transfer_functions.items()}
             d["eigenvalues"] = [[float(np.real(e)), float(np.imag(e))] for e in self.eigenvalues]
         return d
+
+    def acceleration_rms_in_band(self, low_hz: float, high_hz: float) -> dict:
+        """Lateral acceleration rms [g] of the truck frames' and the carbody's centres of mass over
+        [low_hz, high_hz]: the trapezoidal rule over the grid points inside the band (the grid's own band gives
+        :attr:`acceleration_rms_g`; docs/accelerations.md compares both with the simulation)."""
+        f = np.asarray(self.frequencies_hz)
+        sel = (f >= low_hz * (1 - 1e-12)) & (f <= high_hz * (1 + 1e-12))
+        if sel.sum() < 2:
+            raise ValueError(f"the band {low_hz:g}-{high_hz:g} Hz holds fewer than two points of the grid "
+                             f"({f[0]:g}-{f[-1]:g} Hz)" if len(f) else "the result has no spectra")
+        return {k: float(np.sqrt(np.trapezoid(np.asarray(s)[sel], f[sel]))) for k, s in self.acceleration_psd_g.items()}
+
+    def plot(self, names=None, ax=None):
+        """Log-log PSDs of the nonlinearity inputs (Figures 5.4-5.9 style): :func:`railgen.plots.plot_statlin_psd`."""
+        from railgen.plots import plot_statlin_psd
+        return plot_statlin_psd(self, names, ax)
 
     def to_xarray(self):
         """The spectra as an ``xarray.Dataset`` over frequency [Hz]: PSD per Hz and transfer function of each z."""
@@ -121,39 +162,24 @@ class StatlinResult:
         f = xr.DataArray(self.frequencies_hz, dims="frequency_hz")
         data = {f"psd_{k}": ("frequency_hz", np.asarray(v)) for k, v in self.psd.items()}
         data.update({f"H_{k}": ("frequency_hz", np.asarray(v)) for k, v in self.transfer_functions.items()})
-        return xr.Dataset(data, coords={"frequency_hz": f}, attrs={k: str(v) for k, v in self.inputs.items()})
-
-    def plot(self, names=None, ax=None):
-        """Log-log PSDs of the nonlinearity inputs (Figures 5.4-5.9 style); returns the matplotlib axes."""
-        import matplotlib
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 4))
-        for k in (names or [n for n in self.psd if n.startswith("excursion")]):
-            ax.loglog(self.frequencies_hz, self.psd[k], label=k)
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel("PSD [unit^2/Hz]")
-        ax.set_title(f"{self.inputs.get('model', '')} {self.inputs.get('speed_mph', '')} mph, {self.inputs.get('pdf')}")
-        ax.legend()
-        return ax
+        return xr.Dataset(data, coords={"frequency_hz": f},
+                          attrs={**{k: str(v) for k, v in self.inputs.items()}, "status": str(self.status)})
 
 
 class EquivalentLinearization:
-    """The statistical linearization iteration on any equivalent-linear system (Section 4.3, 4.4).
+    """The statistical linearization condition on any equivalent-linear system (Sections 4.3, 4.4).
 
     A subclass provides ``gains(sigma)``, ``matrices(gains) -> (M, C, K, B0, B1)``, ``initial_sigma()``, ``case()``
     and the attributes ``omega`` (grid, rad/s), ``f_hz``, ``grid``, ``S`` (one-sided input PSD per rad/s on the grid),
     ``tau`` (input delays), ``Zx``, ``Zu`` (the nonlinearity inputs' maps), ``n``, ``m``, ``z_names``,
-    ``coordinate_names``, ``gain_names``, ``scheme``, ``tol``, ``max_iterations``.  The vehicle
+    ``coordinate_names``, ``gain_names``, ``gain_owner`` (for each gain, the index of the nonlinearity input whose rms
+    it depends on: the gains are separable), ``scheme``, ``tol``, ``max_iterations``.  The vehicle
     (:class:`StatisticalLinearization`) and the validation oscillators (:mod:`railgen.solvers.oscillators`) share it.
     """
 
-    #: iterations without a new best residual after which the Anderson scheme gives up (and the thesis's scheme
-    #: continues from the best iterate)
-    stall_iterations = 20
     #: whether M is the same at every gain vector (then w^2 M is formed once per grid)
     mass_is_constant = False
+    thesis_bounds = (0.01, 1.0)
 
     def case(self) -> dict:
         return {}
@@ -175,16 +201,15 @@ class EquivalentLinearization:
             self._gc = c
         return c[1:]
 
-    def response(self, gains):
-        """Transfer functions of the states and of z at every grid frequency (one stacked solve)."""
+    def _system(self, gains):
+        """A = K - w^2 M + jw C at every grid frequency, the states' and z's transfer functions (one stacked solve)."""
         M, C, K, B0, B1 = self.matrices(gains)
         w2, w3, e, jw, zin = self._grid_constants()
-        A = np.empty((len(self.omega),) + K.shape, dtype=complex)    # K - w^2 M + jw C, real and imaginary parts
+        A = np.empty((len(self.omega),) + K.shape, dtype=complex)
         w2M = self.__dict__.get("_w2M")
         if w2M is None or w2M[0] is not self.omega:
-            # w^2 M once per grid when M does not depend on the gains (EquivalentLinearization subclasses that do
-            # not say so recompute it)
-            w2M = (self.omega, w2 * M[None]) if getattr(self, "mass_is_constant", False) else (None, w2 * M[None])
+            # w^2 M once per grid when M does not depend on the gains
+            w2M = (self.omega, w2 * M[None]) if self.mass_is_constant else (None, w2 * M[None])
             if w2M[0] is not None:
                 self._w2M = w2M
         np.subtract(K[None], w2M[1], out=A.real)
@@ -193,7 +218,12 @@ class EquivalentLinearization:
         Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
         n = self.n
         Hz = Y @ self.Zx[:, :n].T + (jw * Y) @ self.Zx[:, n:].T + zin
-        return Y, Hz, (M, C, K, B0, B1)
+        return A, Y, Hz, (M, C, K, B0, B1)
+
+    def response(self, gains):
+        """Transfer functions of the states and of z at every grid frequency: (Y, Hz, (M, C, K, B0, B1))."""
+        _, Y, Hz, mats = self._system(gains)
+        return Y, Hz, mats
 
     def _integrate(self, H2):
         """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
@@ -206,136 +236,162 @@ class EquivalentLinearization:
         self._last_response = (gains, Y, Hz, mats)
         return np.sqrt(self._integrate(np.abs(Hz) ** 2))
 
-    # --- iteration ----------------------------------------------------------------------------------------------
-    def solve(self, sigma0=None) -> StatlinResult:
-        """Iterate to the self-consistent rms values; see :class:`StatlinResult`.
+    def computed_sigma(self, sigma):
+        """S(sigma): the rms values the equivalent system at the gains of ``sigma`` produces (4.25)."""
+        return self.sigma_of(self.gains(np.asarray(sigma, dtype=float)))
 
-        With the Anderson scheme, a run that stalls (the equivalent system staying stable) is continued from its
-        best point with the thesis's scheme, whose per-input step bounds do not cycle; the message says so.
-        """
-        return self._result(*self.fixed_point(sigma0))
+    # --- derivatives --------------------------------------------------------------------------------------------
+    def gain_derivative(self, sigma, h: float = 1e-6, side: int = 0) -> np.ndarray:
+        """d gain_j / d sigma_owner(j) for every gain: central differences of the separable gains (one-sided at a
+        table's end), or the right (``side=1``) or left (``side=-1``) derivative, which differ at a kink (a table
+        row, the Coulomb lock-up at ``sigma_low``)."""
+        sigma = np.asarray(sigma, dtype=float)
+        owner = np.asarray(self.gain_owner)
+        ds = sigma[owner] * h
 
-    def fixed_point(self, sigma0=None):
-        """The iteration alone: (sigma, converged, iterations, residual history, message), no result object."""
-        sigma, converged, it, history, message = self._iterate(sigma0, self.scheme)
-        if not converged and self.scheme == "anderson" and message.startswith("did not converge"):
-            best = self._best
-            sigma, converged, it2, history2, message = self._iterate(best, "thesis")
-            it, history = it + it2, history + history2
-            message = (message if not converged else "converged") + " (Anderson stalled; finished with the " \
-                "thesis scheme (4.26)-(4.27))"
-        return sigma, converged, it, history, message
-
-    def _iterate(self, sigma0, scheme):
-        sigma = np.array(self.initial_sigma() if sigma0 is None else sigma0, dtype=float)
-        self._best, best_res, best_it, best_computed = sigma.copy(), np.inf, 0, sigma
-        history, message = [], ""
-        prev_s = prev_c = None
-        anderson_x, anderson_f = [], []
-        converged = False
-        it = 0
-        for it in range(1, self.max_iterations + 1):
+        def at(s):
             try:
-                computed = self.sigma_of(self.gains(sigma))
-            except ValueError as exc:
-                message = f"no stationary solution: {exc}"
-                break
-            if not np.all(np.isfinite(computed)):
-                message = "no stationary solution: the variance integral is not finite"
-                break
-            res = np.max(np.abs(computed - sigma) / np.maximum(sigma, 1e-300))
-            history.append(float(res))
-            if res < best_res:
-                self._best, best_res, best_it = sigma.copy(), res, it
-                best_computed = computed
-            elif it >= 12 and it % 4 == 0 and not self._stable(sigma):
-                message = ("no stationary solution: the equivalent linear system is unstable during the iteration "
-                           f"(hunting; iteration {it})")
-                break
-            if res < self.tol:
-                sigma = computed
-                converged = True
-                break
-            if scheme == "thesis":
-                eps = np.ones_like(sigma)
-                if prev_s is not None:
-                    ds = sigma - prev_s
-                    ok = np.abs(ds) > 1e-14 * np.abs(sigma)
-                    deriv = np.where(ok, (computed - prev_c) / np.where(ok, ds, 1.0), 0.0)
-                    with np.errstate(divide="ignore"):
-                        eps = np.where(ok, 1.0 / (1.0 - deriv), 1.0)
-                    eps = np.clip(np.where(np.isfinite(eps), eps, 1.0), 0.1, 1.0)          # bounds of (4.27)
-                diff = computed - sigma
-                diff = np.clip(diff, -sigma, sigma)                                       # the listing's step bound
-                prev_s, prev_c = sigma, computed
-                sigma = sigma + eps * diff                                                # (4.26)
-            elif res > 2.0 * best_res:
-                # safeguard: an extrapolation that doubled the residual is dropped; restart from the best iterate
-                # with a plain damped step (Anderson near a fold of the SL map otherwise wanders)
-                anderson_x.clear()
-                anderson_f.clear()
-                if it - best_it > self.stall_iterations:
-                    message = f"did not converge: no progress in {self.stall_iterations} iterations (residual " \
-                              f"{best_res:.3g})"
-                    break
-                sigma = self._best * (best_computed / self._best) ** 0.5
-            else:
-                sigma = self._anderson_step(sigma, computed, anderson_x, anderson_f, history)
-        else:
-            message = f"did not converge in {self.max_iterations} iterations (residual {history[-1]:.3g})"
-        return sigma, converged, it, history, message
+                return self.gains(s)
+            except OutOfTableError:
+                return None
 
-    def _stable(self, sigma) -> bool:
-        try:
-            M, C, K = self.matrices(self.gains(sigma))[:3]
-        except ValueError:
-            return False
-        return bool(np.max(modes(M, C, K)["eigenvalues"].real) < 0)
+        up = at(sigma * (1 + h)) if side >= 0 else None
+        down = at(sigma * (1 - h)) if side <= 0 else None
+        if up is not None and down is not None:
+            return (up - down) / (2 * ds)
+        g0 = self.gains(sigma)
+        if up is not None:
+            return (up - g0) / ds
+        if down is not None:
+            return (g0 - down) / ds
+        raise OutOfTableError("no gain derivative: both sides of sigma are beyond a gain table", float(sigma.max()),
+                              0.0, 0.0)
 
-    @staticmethod
-    def _anderson_step(sigma, computed, xs, fs, history, memory=3, beta=0.5):
-        """Anderson acceleration (type II, mixing beta) of x -> log sigma_c(exp x), restarted when it stalls."""
-        x, f = np.log(sigma), np.log(computed) - np.log(sigma)
-        if len(history) > 1 and history[-1] > 2.0 * min(history[:-1]):
-            xs.clear()
-            fs.clear()
-        xs.append(x)
-        fs.append(f)
-        del xs[:-memory], fs[:-memory]
-        if len(fs) > 1:
-            dF = np.diff(np.array(fs), axis=0).T
-            dX = np.diff(np.array(xs), axis=0).T
-            gamma = np.linalg.lstsq(dF, f, rcond=None)[0]
-            x_new = x + beta * f - (dX + beta * dF) @ gamma
-        else:
-            x_new = x + beta * f
-        return np.exp(x + np.clip(x_new - x, -0.7, 0.7))
+    def matrix_derivatives(self, gains):
+        """d(M, C, K, B0, B1)/d gain_j, each of shape (n_gains, rows, cols); by differences of ``matrices`` unless a
+        subclass knows them (the affine vehicle form does)."""
+        base = self.matrices(gains)
+        out = [np.zeros((len(gains),) + np.shape(b)) for b in base]
+        for j in range(len(gains)):
+            h = 1e-7 * max(abs(gains[j]), 1.0)
+            g = np.array(gains, dtype=float)
+            g[j] += h
+            for k, mat in enumerate(self.matrices(g)):
+                out[k][j] = (np.asarray(mat) - base[k]) / h
+        return out
 
-    def _result(self, sigma, converged, iterations, history, message) -> StatlinResult:
-        self._last_sigma = sigma
+    def _stacked_derivatives(self, gains, used):
+        """The matrix derivatives of the gains ``used`` as two sparse real blocks dq = [dK dC (dM)] and
+        de = [dB0 dB1], each row (gain j, equation a): shapes (n_used * n, 2n or 3n) and (n_used * n, 2m)."""
+        key = (tuple(used), self.mass_is_constant)
+        cached = self.__dict__.get("_dstack")
+        affine = getattr(self, "_affine", None) is not None
+        if cached is not None and cached[0] == key and affine:
+            return cached[1]
+        dM, dC, dK, dB0, dB1 = self.matrix_derivatives(gains)
+        n = self.n
+        blocks = [dK[used], dC[used]] + ([] if self.mass_is_constant else [dM[used]])
+        from scipy.sparse import csr_matrix
+        dq = csr_matrix(np.concatenate(blocks, axis=2).reshape(len(used) * n, -1))
+        de = csr_matrix(np.concatenate([dB0[used], dB1[used]], axis=2).reshape(len(used) * n, -1))
+        if affine:
+            self._dstack = (key, (dq, de))
+        return dq, de
+
+    def log_jacobian(self, x, side: int = 0):
+        """F(x) = log S(exp x) - x and its exact Jacobian dF/dx (``side``: the gains' derivative, see
+        :meth:`gain_derivative`).
+
+        d var_i / d g_j = 2 Re sum_w q_w S_w lambda_i(w)^T r_j(w): one stacked adjoint solve per grid,
+        A^T lambda_i = (conj(Hz_i) Z_i)^T with Z = Zx_q + jw Zx_v, and r_j = dB_j e - dA_j Y, dA_j = dK_j - w^2 dM_j
+        + jw dC_j, dB_j = dB0_j + jw dB1_j (the derivative of Y = A^-1 b, dY = A^-1 (db - dA Y)).
+        """
+        x = np.asarray(x, dtype=float)
+        sigma = np.exp(x)
+        gains = self.gains(sigma)
+        dg = self.gain_derivative(sigma, side=side)
+        A, Y, Hz, mats = self._system(gains)
+        self._last_response = (gains, Y, Hz, mats)
+        var = self._integrate(np.abs(Hz) ** 2)
+        F = 0.5 * np.log(var) - x
+        used = np.flatnonzero(dg != 0)                          # gains that move with sigma
+        dq, de = self._stacked_derivatives(gains, used)
+        _, _, e, jw, _ = self._grid_constants()
+        w = self.omega
+        n = self.n
+        # r_j = dB_j e - dA_j Y for all used gains at once: [B0 B1 K C M]-derivatives stacked as (n_used n) rows
+        Yw = np.concatenate([Y, jw * Y] + ([] if self.mass_is_constant else [-(w**2)[:, None] * Y]), axis=1)
+        ew = np.concatenate([e, jw * e], axis=1)
+        r = (de @ ew.T - dq @ Yw.T).T.reshape(len(w), len(used), n).transpose(0, 2, 1)     # (nw, n, n_used)
+        Zw = self.Zx[None, :, :n] + jw[:, :, None] * self.Zx[None, :, n:]                 # (nw, nz, n)
+        rhs = np.swapaxes(np.conj(Hz)[:, :, None] * Zw, 1, 2)                             # (nw, n, nz)
+        lam = np.linalg.solve(np.swapaxes(A, 1, 2), rhs)                                  # (nw, n, nz)
+        Gw = 2.0 * np.real(np.swapaxes(lam, 1, 2) @ r)                                    # (nw, nz, n_used)
+        nz = len(var)
+        dvar_dg = self._integrate(Gw.reshape(len(w), -1)).reshape(nz, len(used))
+        D = np.zeros((nz, nz))
+        np.add.at(D.T, np.asarray(self.gain_owner)[used], (dvar_dg * dg[used]).T)
+        J = D * sigma[None, :] / (2.0 * var[:, None]) - np.eye(nz)
+        return F, J
+
+    # --- solution -----------------------------------------------------------------------------------------------
+    def fixed_point(self, sigma0=None) -> FixedPoint:
+        """The fixed point alone (no result object): :func:`railgen.solvers.fixed_point.solve_fixed_point` with
+        this case's scheme and tolerances."""
+        s0 = self.initial_sigma() if sigma0 is None else sigma0
+        return solve_fixed_point(self, s0, self.scheme, tol=self.tol, max_iterations=self.max_iterations,
+                                 thesis_bounds=self.thesis_bounds)
+
+    def solve(self, sigma0=None) -> StatlinResult:
+        """Solve the SL condition at this case's speed directly (no continuation); see :class:`StatlinResult`."""
+        return self.result(self.fixed_point(sigma0))
+
+    def equivalent_modes(self, gains) -> dict:
+        """Eigenvalues and mode shapes of the equivalent-linear system at these gains
+        (:func:`railgen.solvers.stability.modes`), with the mass matrix's diagonal for the modal energy shares."""
+        M, C, K = self.matrices(gains)[:3]
+        out = modes(M, C, K, self.coordinate_names)
+        out["mass"] = np.diag(M).copy()
+        return out
+
+    def result(self, fp: FixedPoint, status: SLStatus | None = None, message: str | None = None,
+               branch: dict | None = None) -> StatlinResult:
+        """The result object of a fixed point: the response, modes and status at ``fp.sigma``.
+
+        Parameters
+        ----------
+        fp : FixedPoint
+        status : SLStatus, optional
+            Imposed when the point was not reached (``fold``, ``out_of_table``, ``not_converged`` from a branch).
+        message : str, optional
+        branch : dict, optional
+            How the speed was reached (continuation), stored in the result.
+        """
         inputs = self.case()
+        branch = branch or {}
+        if status is None and not fp.converged:
+            status = SLStatus.OUT_OF_TABLE if fp.out_of_table else SLStatus.NOT_CONVERGED
+        if status is not None and status not in (SLStatus.STABLE, SLStatus.UNSTABLE):
+            return StatlinResult(inputs, status, False, False, fp.iterations, message or fp.message, fp.residual,
+                                 residual_history=list(fp.history), branch=branch)
         last = self.__dict__.get("_last_response")
-        if converged and last is not None:
-            # converged: report the equivalent system of the last evaluation, whose rms values are within tol of
-            # their own inputs (no extra solve)
+        if last is not None and np.array_equal(last[0], self.gains(fp.sigma)):
             gains, Y, Hz, mats = last
         else:
-            try:
-                gains = self.gains(sigma)
-            except ValueError as exc:
-                return StatlinResult(inputs, False, False, iterations, message or str(exc), residual_history=history)
+            gains = self.gains(fp.sigma)
             Y, Hz, mats = self.response(gains)
         M, C, K = mats[:3]
         mds = modes(M, C, K, self.coordinate_names)
         ld = least_damped_mode(mds)
         stable = bool(np.max(mds["eigenvalues"].real) < 0)
-        if converged and not stable:
-            converged = False
-            message = ("no stationary solution: the equivalent linear system is unstable at the converged gains "
-                       f"(hunting; least damped mode {ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g})")
-        if not converged:
-            return StatlinResult(inputs, False, stable, iterations, message or "not converged", least_damped=ld,
-                                 residual_history=history)
+        status = SLStatus.STABLE if stable else SLStatus.UNSTABLE
+        var_z = self._integrate(np.abs(Hz) ** 2)
+        residual = float(np.max(np.abs(0.5 * np.log(var_z) - np.log(fp.sigma))))
+        if message is None:
+            message = "converged: a stationary response" if stable else (
+                "a fixed point exists, but the equivalent linear system is unstable (least damped mode "
+                f"{ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g} 1/s): past the critical speed, the SL answer "
+                "is not a stationary response")
         names = self.coordinate_names
         w = self.omega[:, None]
         var_q = self._integrate(np.abs(Y) ** 2)
@@ -349,22 +405,20 @@ class EquivalentLinearization:
                 label = f"truck_{nm[3:]}" if nm.startswith("y_t") else "carbody"
                 acc[label] = float(np.sqrt(var_a[k]) / G)
                 acc_psd[label] = 2 * np.pi * np.abs(self.omega**2 * Y[:, k]) ** 2 * self.S / G**2
-        var_z = self._integrate(np.abs(Hz) ** 2)
         err = 0.0
         if self.grid == "dense":
             coarse = np.trapezoid((np.abs(Hz) ** 2 * self.S[:, None])[::2], self.omega[::2], axis=0)
             err = float(np.max(np.abs(coarse - var_z) / np.maximum(var_z, 1e-300)) / 3.0)
         psd = {nm: 2 * np.pi * np.abs(Hz[:, k]) ** 2 * self.S for k, nm in enumerate(self.z_names)}
         return StatlinResult(
-            inputs=inputs, converged=True, stable=stable, iterations=iterations, message="converged",
-            rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)}, rms_states=rms_states,
-            acceleration_rms_g=acc, gains=dict(zip(self.gain_names, map(float, gains))), least_damped=ld,
-            residual_history=history, quadrature_error=err, input_variance_outside_band=self.input_variance_outside_band(),
+            inputs=inputs, status=status, converged=True, stable=stable, iterations=fp.iterations, message=message,
+            residual=residual, rms={nm: float(np.sqrt(v)) for nm, v in zip(self.z_names, var_z)},
+            rms_states=rms_states, acceleration_rms_g=acc, gains=dict(zip(self.gain_names, map(float, gains))),
+            least_damped=ld, residual_history=list(fp.history), quadrature_error=err,
+            input_variance_outside_band=self.input_variance_outside_band(), branch=branch,
             frequencies_hz=self.f_hz, psd=psd, acceleration_psd_g=acc_psd,
             transfer_functions={nm: Hz[:, k] for k, nm in enumerate(self.z_names)},
             eigenvalues=list(mds["eigenvalues"]), matrices={"M": M, "C": C, "K": K})
-
-
 
 
 class StatisticalLinearization(EquivalentLinearization):
@@ -376,79 +430,179 @@ class StatisticalLinearization(EquivalentLinearization):
         A model with ``eqlin`` (the thesis level).
     profile : {"heumann", "new_aar"}
         Wheel profile of the Appendix D gains (all wheelsets).
-    pdf : {"gaussian", "trapezoidal", "trapezoidal_gaussian"}
-        Density of the inputs to the nonlinearities (Sections 5.2, 5.3, 5.3.2); see :meth:`gains`.
+    pdf : str
+        Density of the inputs to the nonlinearities: ``gaussian``, ``trapezoidal``, ``trapezoidal_gaussian``
+        (Sections 5.2, 5.3, 5.3.2; see :meth:`gains`) or the name of a density registered with
+        :func:`railgen.solvers.describing.register_density` (its gains by quadrature of (4.17); the wheel/rail gains
+        then need ``geometry``, since Appendix D tabulates the Gaussian and trapezoidal gains only).
     speed_mph : float
     track_class : int
         FRA class 1-6.
-    grid : {"thesis", "dense"}
-    scheme : {"anderson", "thesis"}
-        Anderson acceleration of the fixed point in log sigma (default, robust), or the thesis's first-order
-        gradient scheme (4.26)-(4.27) with its bounds [0.1, 1] on the step factor.
+    grid : {"thesis", "dense"} or array_like
+        Frequency grid [Hz].
+    scheme : {"newton", "anderson", "thesis"}
+        How the condition sigma = S(sigma) is solved (:mod:`railgen.solvers.fixed_point`): Newton with the exact
+        Jacobian (default), safeguarded Anderson acceleration, or the listing's scheme (4.26)-(4.27).
     sigma_low : float
         Bolster yaw-rate rms below which the Coulomb gain is held (lock-up, Section 4.4) [rad/s].
     parameters : dict, optional
         Overrides of the model's parameters by name.
+    tol : float, optional
+        Convergence on max |log sigma_c - log sigma| (default 1e-9 for Newton, 1e-4 for the iterations).
+    max_iterations : int
     geometry : numpy.ndarray, optional
         A wheel/rail geometry table on the model's grid; its describing-function tables
         (:func:`railgen.solvers.geometry_gains.describing_table`) replace the Appendix D ones.
+    blend_speeds_mph : (float, float)
+        ``trapezoidal_gaussian`` only: the speeds up to which the Gaussian and from which the trapezoidal gains hold
+        (:func:`railgen.solvers.describing.speed_blend_weight`); default (40, 60), the seed's low- and high-speed
+        cases (Section 3.4: the excursion PDFs at 40 mph are close to Gaussian, at 60 mph they are not).
+    thesis_bounds : (float, float)
+        Bounds on the thesis scheme's step factor (the listing's 0.01 and 1.00).
     """
 
-    def __init__(self, model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis",
-                 scheme="anderson", sigma_low=1e-3, parameters=None, tol=1e-4, max_iterations=60, geometry=None):
+    def __init__(self, model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis", *,
+                 scheme="newton", sigma_low=1e-3, parameters=None, tol=None, max_iterations=60, geometry=None,
+                 blend_speeds_mph=(40.0, 60.0), thesis_bounds=(0.01, 1.0)):
+        from .fixed_point import SCHEMES
         if "eqlin" not in model.manifest["functions"]:
             raise ValueError(f"model {model.name} has no equivalent-linear form (level {model.manifest['level']}); "
                              "statistical linearization needs the thesis level")
-        if not np.isfinite(speed_mph) or speed_mph <= 0:
-            raise ValueError(f"--speed-mph must be a positive speed, got {speed_mph}")
-        if pdf not in PDFS:
-            raise ValueError(f"unknown density {pdf!r}; known densities: {', '.join(PDFS)}")
-        if scheme not in ("thesis", "anderson"):
-            raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: thesis, anderson")
+        if pdf not in PDFS and pdf not in DENSITIES:
+            raise ValueError(f"unknown density {pdf!r}; known densities: "
+                             f"{', '.join(dict.fromkeys((*PDFS, *DENSITIES)))} (register others with "
+                             "railgen.solvers.describing.register_density)")
+        if scheme not in SCHEMES:
+            raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: {', '.join(SCHEMES)}")
         self.model, self.profile, self.pdf = model, profile, pdf
+        self.density = None if pdf in PDFS else DENSITIES[pdf]
+        self.blend_speeds_mph = tuple(float(v) for v in blend_speeds_mph)
+        if pdf == "trapezoidal_gaussian":
+            speed_blend_weight(0.0, *self.blend_speeds_mph)                  # checks the pair
+        self.p = model.parameters(**(parameters or {}))
+        self._pmap = dict(zip(model.parameter_names, self.p))
+        clearance = self._clearance()
         if geometry is None:
+            if self.density is not None:
+                raise ValueError(f"density {pdf!r}: the Appendix D tables ({profile}) hold Gaussian and trapezoidal "
+                                 "wheel/rail gains only; give a geometry (geometry=..., --geometry) to compute them for "
+                                 "this density")
             self.table = geometry_gains(profile, "gaussian" if pdf == "gaussian" else "trapezoidal")
             self.table_gaussian = geometry_gains(profile, "gaussian")
         else:                           # describing-function tables of the user's geometry (4.47)-(4.51)
             from .geometry_gains import describing_table
             self.profile = profile = "custom geometry"
-            clearance = self._axle_clearance(model)
             self.table_gaussian = describing_table(model, geometry, "gaussian", profile=profile)
-            self.table = self.table_gaussian if pdf == "gaussian" else \
-                describing_table(model, geometry, "trapezoidal", clearance=clearance, profile=profile)
+            if pdf == "gaussian":
+                self.table = self.table_gaussian
+            elif self.density is not None:
+                self.table = describing_table(model, geometry, self.density, profile=profile)
+            else:
+                self.table = describing_table(model, geometry, "trapezoidal", clearance=clearance, profile=profile)
         self.track = track_class if hasattr(track_class, "A_a") else _track_class(track_class)
-        self.speed_mph, self.V = float(speed_mph), float(speed_mph) * MPH
         self.scheme, self.sigma_low, self.tol, self.max_iterations = scheme, sigma_low, tol, max_iterations
+        self.thesis_bounds = tuple(thesis_bounds)
         self.f_hz, self.grid = {"thesis": thesis_grid, "dense": default_grid}[grid]() if isinstance(grid, str) \
             else (np.asarray(grid, float), "custom")
-        self.p = model.parameters(**(parameters or {}))
-        self._pmap = dict(zip(model.parameter_names, self.p))
         self.z_names = model.nonlinearity_inputs
         self.coordinate_names, self.gain_names = model.coordinates, model.gain_names
         self.n = len(model.coordinates)
         self.m = len(model.manifest["inputs"]) // 2
-        self.tau = np.array(model.delays(self.p, self.V)).ravel()
         self.omega = 2 * np.pi * self.f_hz
-        self.S = alignment_psd(self.omega, self.V, self.track)                        # per rad/s
         Zx, Zu = model.z_maps()(self.p)
         self.Zx, self.Zu = Zx.full(), Zu.full()
         self._eqlin = model.eqlin_stacked()
-        form = model.eqlin_gain_form()
-        if form is not None:              # affine in the gains: [M C K B0 B1] = base + J gains, made once per case
-            from scipy.sparse import csc_matrix
-            base, J = form(self.p, self.V)
-            rows, cols = self._eqlin.size_out(0)
-            b = np.zeros(rows * cols)
-            b[np.array(base.sparsity().row(), dtype=int)] = base.nonzeros()
-            sp = J.sparsity()
-            j_rows = np.array(sp.row(), dtype=int)
-            Js = csc_matrix((np.array(J.nonzeros()), j_rows, np.array(sp.colind(), dtype=int)), shape=J.shape)
-            self._affine = (b, Js, (cols, rows))
-            # M is the first n columns of [M C K B0 B1]: constant when no gain enters it
-            self.mass_is_constant = not np.any(j_rows < rows * len(model.coordinates))
+        self._form = model.eqlin_gain_form()
+        self._gain_plan = self._plan()
+        self._set_speed(float(speed_mph))
+
+    def _set_speed(self, speed_mph: float):
+        """The speed-dependent parts: V, delays, input PSD, the affine gain form, the density blend."""
+        if not np.isfinite(speed_mph) or speed_mph <= 0:
+            raise ValueError(f"speed_mph must be a positive speed, got {speed_mph}")
+        self.speed_mph, self.V = speed_mph, speed_mph * MPH
+        self.tau = self._delays(self.V)
+        self.S = alignment_psd(self.omega, self.V, self.track)                        # per rad/s
+        self.blend = float(speed_blend_weight(speed_mph, *self.blend_speeds_mph)) \
+            if self.pdf == "trapezoidal_gaussian" else None
+        for key in ("_gc", "_w2M", "_last_response", "_dmats", "_dstack"):
+            self.__dict__.pop(key, None)
+        if self._form is not None:       # affine in the gains: [M C K B0 B1] = base + J gains, made once per speed
+            st = self._affine_structure()
+            vals = self._affine_values(self.V)
+            nb = len(st["base_rows"])
+            b = np.zeros(st["size"])
+            b[st["base_rows"]] = vals[:nb]
+            Jd = np.zeros((st["size"], st["n_gains"]))
+            Jd[st["j_rows"], st["j_cols"]] = vals[nb:]
+            self._affine = (b, Jd, st["shape"])
+            self.mass_is_constant = st["mass_is_constant"]
         else:
             self._affine = None
-        self._gain_plan = self._plan()
+
+    def _affine_values(self, V):
+        """The nonzeros of the affine form (base, then J) at speed V.  The equations are c0 + c1 V + c2 / V in the
+        speed (creep damping over V, spin and gyroscopic terms times V), which three evaluations of the form fix;
+        checked at a fourth speed, else the form is called at every speed."""
+        coef = self.__dict__.get("_affine_speed")
+        if coef is None:
+            def at(v):
+                base, J = self._form(self.p, v)
+                return np.concatenate([np.array(base.nonzeros()), np.array(J.nonzeros())])
+            vs = np.array([300.0, 900.0, 2000.0])
+            A = np.column_stack([np.ones(3), vs, 1.0 / vs])
+            coef = np.linalg.solve(A, np.array([at(v) for v in vs]))
+            v4 = 1300.0
+            check = at(v4)
+            if not np.allclose(coef[0] + coef[1] * v4 + coef[2] / v4, check, rtol=1e-9,
+                               atol=1e-12 * max(np.abs(check).max(), 1.0)):
+                coef = False
+            self._affine_speed = coef
+        if coef is False:
+            base, J = self._form(self.p, V)
+            return np.concatenate([np.array(base.nonzeros()), np.array(J.nonzeros())])
+        return coef[0] + coef[1] * V + coef[2] / V
+
+    def _affine_structure(self):
+        """Index arrays of the affine form's sparsity (the same at every speed), made once."""
+        st = self.__dict__.get("_affine_st")
+        if st is None:
+            base, J = self._form(self.p, 1000.0)
+            rows, cols = self._eqlin.size_out(0)
+            sp = J.sparsity()
+            j_rows = np.array(sp.row(), dtype=int)
+            colind = np.array(sp.colind(), dtype=int)
+            j_cols = np.repeat(np.arange(J.shape[1]), np.diff(colind))
+            st = self._affine_st = {
+                "size": rows * cols, "shape": (cols, rows), "base_rows": np.array(base.sparsity().row(), dtype=int),
+                "j_rows": j_rows, "j_cols": j_cols, "n_gains": J.shape[1],
+                # M is the first n columns of [M C K B0 B1]: constant when no gain enters it
+                "mass_is_constant": not np.any(j_rows < rows * self.n)}
+        return st
+
+    def _delays(self, V):
+        """The axle delays tau_i = (x_1 - x_i)/V: the generated ``delays`` once, then scaled with 1/V (checked at a
+        second speed; a model whose delays are not inversely proportional to the speed is called every time)."""
+        spacing = self.__dict__.get("_delay_spacing")
+        if spacing is None:
+            tau1 = np.array(self.model.delays(self.p, V)).ravel()
+            tau2 = np.array(self.model.delays(self.p, 2.0 * V)).ravel()
+            proportional = np.allclose(tau2 * 2.0, tau1, rtol=1e-12, atol=0.0)
+            spacing = self._delay_spacing = (tau1 * V if proportional else False)
+            return tau1
+        if spacing is False:
+            return np.array(self.model.delays(self.p, V)).ravel()
+        return spacing / V
+
+    def with_speed(self, speed_mph: float) -> "StatisticalLinearization":
+        """The same case at another speed (shares the model, tables and gain plan; only the speed's parts are new)."""
+        other = copy.copy(self)
+        other._set_speed(float(speed_mph))
+        return other
+
+    def _clearance(self):
+        from .geometry_gains import axle_clearance
+        return axle_clearance(self.model)
 
     # --- gains ------------------------------------------------------------------------------------------------
     def _plan(self):
@@ -457,12 +611,14 @@ class StatisticalLinearization(EquivalentLinearization):
         gi = {g: k for k, g in enumerate(self.model.gain_names)}
         P = self._pmap
         plan = {"geo_z": [], "geo_gain": [], "dead": [], "hard": [], "coul": []}
+        owner = np.full(len(gi), -1)
         for iz, zname in enumerate(self.z_names):
             info = elements[zname]
             kind, pr = info["kind"], info.get("parameters", {})
             if kind == "wheel_rail_geometry":
                 plan["geo_z"].append(iz)
                 plan["geo_gain"].append([gi[g] for g in info["gains"]])
+                owner[[gi[g] for g in info["gains"]]] = iz
             elif kind == "deadband_spring":
                 plan["dead"].append((iz, gi[info["gain"]], P[pr["stiffness"]], P[pr["clearance"]]))
             elif kind == "hardening_spring":
@@ -472,20 +628,21 @@ class StatisticalLinearization(EquivalentLinearization):
                 plan["coul"].append((iz, gi[info["gain"]], P[pr["breakout"]]))
             else:
                 raise ValueError(f"no describing function for a {kind} element ({info.get('element')})")
-        clearance = {}
-        for zname in self.z_names:
-            info = elements[zname]
-            if info["kind"] == "deadband_spring":
-                clearance[zname.rsplit("_", 1)[1]] = P[info["parameters"]["clearance"]]
-        plan["geo_a"] = np.array([clearance.get(self.z_names[iz].rsplit("_", 1)[1], np.nan) for iz in plan["geo_z"]])
-        if self.pdf == "trapezoidal_gaussian" and np.any(np.isnan(plan["geo_a"])):
-            raise ValueError("the trapezoidal_gaussian density needs an axle clearance (a dead-band primary lateral "
-                             "spring) on every wheelset")
+            if "gain" in info:
+                owner[gi[info["gain"]]] = iz
+        if np.any(owner < 0):
+            missing = [g for g, k in gi.items() if owner[k] < 0]
+            raise ValueError(f"model {self.model.name}: gains without a nonlinearity input: {', '.join(missing)}")
+        self.gain_owner = owner
         order = [_TABLE_INDEX[g.rsplit("_", 1)[0]] for g in elements[self.z_names[plan["geo_z"][0]]]["gains"]] \
-            if plan["geo_z"] else []
+            if len(plan["geo_z"]) else []
         plan["geo_cols"] = order
         for key in ("dead", "hard", "coul"):
             plan[key] = np.array(plan[key], dtype=float).reshape(len(plan[key]), -1)
+            plan[key + "_z"] = plan[key][:, 0].astype(int)
+            plan[key + "_g"] = plan[key][:, 1].astype(int)
+        plan["geo_gain"] = np.array(plan["geo_gain"], dtype=int)
+        plan["geo_z"] = np.array(plan["geo_z"], dtype=int)
         return plan
 
     def gains(self, sigma: np.ndarray) -> np.ndarray:
@@ -494,61 +651,71 @@ class StatisticalLinearization(EquivalentLinearization):
         ``gaussian``: Tables D.1/D.3 and (4.53), (4.55), (4.58).  ``trapezoidal``: Tables D.2/D.4, the dead band by
         (5.6) (corrected) with the clearance as fixed parameter, the hardening spring by quadrature with its linear
         range as fixed parameter; the Coulomb centreplate keeps the Gaussian form (its input, a rate, has no
-        clearance to fix the trapezoid).  ``trapezoidal_gaussian``: the two blended by :func:`blend_weight`, with the
-        axle clearance as the blend's scale for the excursions.
+        clearance to fix the trapezoid).  ``trapezoidal_gaussian`` (Section 5.3.2): the wheel/rail tables and the
+        hardening spring blended from Gaussian to trapezoidal by speed (:func:`speed_blend_weight` over
+        ``blend_speeds_mph``); the dead band trapezoidal at every speed (Section 3.4: the lateral primary strokes are
+        far from Gaussian already at low speed, flat within the clearance); the Coulomb centreplate Gaussian (its
+        input is close to Gaussian, Section 3.4).  A registered density: every scalar element by quadrature of
+        (4.17) with that density (the Coulomb gain held below ``sigma_low``), the wheel/rail gains from the geometry.
         """
         sigma = np.asarray(sigma, dtype=float)
-        g = np.zeros(len(self.model.gain_names))
         pl = self._gain_plan
+        g = np.zeros(len(self.gain_owner))
         pdf = self.pdf
-        if pl["geo_z"]:
+        if len(pl["geo_z"]):
             s_ex = sigma[pl["geo_z"]]
             if pdf == "trapezoidal_gaussian":
-                w = blend_weight(s_ex, pl["geo_a"])[:, None]
-                table = (1 - w) * self.table_gaussian(s_ex) + w * self.table(s_ex)
+                w = self.blend
+                table = self.table(s_ex) if w == 1.0 else self.table_gaussian(s_ex) if w == 0.0 else \
+                    (1 - w) * self.table_gaussian(s_ex) + w * self.table(s_ex)
             else:
                 table = self.table(s_ex)                                  # (n_wheelsets, 5), errors outside
-            g[np.array(pl["geo_gain"])] = table[:, pl["geo_cols"]]
+            g[pl["geo_gain"]] = table[:, pl["geo_cols"]]
         d, h, c = pl["dead"], pl["hard"], pl["coul"]
+        if self.density is not None:
+            for rows, kind in ((d, "dead"), (h, "hard"), (c, "coul")):
+                for row in rows:
+                    g[int(row[1])] = _quadrature_gain(kind, tuple(row[2:]), self.density, float(sigma[int(row[0])]),
+                                                      self.sigma_low)
+            return g
         if len(d):
-            s_d = sigma[d[:, 0].astype(int)]
-            kg = deadband_gain(d[:, 2], d[:, 3], s_d)
-            if pdf != "gaussian":
-                kt = trapezoidal_deadband_gain(d[:, 2], d[:, 3], s_d)
-                kg = kt if pdf == "trapezoidal" else kg + blend_weight(s_d, d[:, 3]) * (kt - kg)
-            g[d[:, 1].astype(int)] = kg
+            s_d = sigma[pl["dead_z"]]
+            g[pl["dead_g"]] = deadband_gain(d[:, 2], d[:, 3], s_d) if pdf == "gaussian" else \
+                trapezoidal_deadband_gain(d[:, 2], d[:, 3], s_d)
         if len(h):
-            s_h = sigma[h[:, 0].astype(int)]
+            s_h = sigma[pl["hard_z"]]
             kg = hardening_gain(h[:, 2], h[:, 3], h[:, 4], s_h)
-            if pdf != "gaussian":
-                kt = np.array([self._trapezoidal_hardening(*row[2:], s_) for row, s_ in zip(h, s_h)])
-                kg = kt if pdf == "trapezoidal" else kg + blend_weight(s_h, h[:, 4]) * (kt - kg)
-            g[h[:, 1].astype(int)] = kg
+            w = 1.0 if pdf == "trapezoidal" else (self.blend or 0.0)
+            if w > 0.0:
+                kg = kg + w * (self._trapezoidal_hardening(s_h) - kg)
+            g[pl["hard_g"]] = kg
         if len(c):
-            g[c[:, 1].astype(int)] = coulomb_gain(c[:, 2], sigma[c[:, 0].astype(int)], self.sigma_low)
+            g[pl["coul_g"]] = coulomb_gain(c[:, 2], sigma[pl["coul_z"]], self.sigma_low)
         return g
 
-    @staticmethod
-    def _trapezoidal_hardening(k1, k2, d, sigma):
-        """Hardening-spring gain with the trapezoidal density (fixed parameter: the linear range), interpolated in
-        log sigma in a table of quadratures (4.17) made once per spring."""
-        lg, vals = _hardening_table(float(k1), float(k2), float(d))
-        ls = np.log(sigma)
-        if not lg[0] <= ls <= lg[-1]:
-            raise ValueError(f"yaw stroke rms {sigma:.3g} rad outside the trapezoidal gain table of the hardening "
-                             f"spring ({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})")
-        return float(np.interp(ls, lg, vals))
+    def _trapezoidal_hardening(self, sigma):
+        """Hardening-spring gains with the trapezoidal density (fixed parameter: the linear range), interpolated
+        linearly in log sigma in tables of quadratures (4.17) made once per spring
+        (:func:`railgen.solvers.describing.trapezoidal_hardening_table`)."""
+        tabs = self.__dict__.get("_hard_tabs")
+        if tabs is None:
+            rows = [trapezoidal_hardening_table(float(k1), float(k2), float(d))
+                    for k1, k2, d in self._gain_plan["hard"][:, 2:]]
+            tabs = self._hard_tabs = (np.array([r[0][0] for r in rows]), np.array([r[0][1] - r[0][0] for r in rows]),
+                                      np.array([r[1] for r in rows]))
+        lg0, dlg, vals = tabs
+        t = (np.log(sigma) - lg0) / dlg
+        if np.any(~(t >= 0)) or np.any(t > vals.shape[1] - 1):
+            bad = int(np.flatnonzero(~((t >= 0) & (t <= vals.shape[1] - 1)))[0])
+            lo, hi = np.exp(lg0[bad]), np.exp(lg0[bad] + dlg[bad] * (vals.shape[1] - 1))
+            raise OutOfTableError(f"yaw stroke rms {sigma[bad]:.3g} rad outside the trapezoidal gain table of the "
+                                  f"hardening spring ({lo:.3g} to {hi:.3g})", sigma[bad], lo, hi)
+        i = np.minimum(t.astype(int), vals.shape[1] - 2)
+        f = t - i
+        r = np.arange(len(t))
+        return vals[r, i] * (1.0 - f) + vals[r, i + 1] * f
 
-    @staticmethod
-    def _axle_clearance(model):
-        """The first wheelset's primary lateral clearance: the trapezoid's fixed parameter for excursions."""
-        P = dict(zip(model.parameter_names, model.parameters()))
-        for info in model.manifest["nonlinear_elements"].values():
-            if info["kind"] == "deadband_spring":
-                return P[info["parameters"]["clearance"]]
-        return None
-
-    # --- the vehicle's side of the iteration -------------------------------------------------------------------
+    # --- the vehicle's side of the condition -------------------------------------------------------------------
     def matrices(self, gains):
         """(M, C, K, B0, B1) of the generated model's ``eqlin`` at these gains."""
         if self._affine is not None:
@@ -556,8 +723,23 @@ class StatisticalLinearization(EquivalentLinearization):
             big = (base + J @ gains).reshape(shape).T             # CasADi's vec is column-major
         else:
             big = self._eqlin(gains, self.p, self.V).full()
+        return self._split(big)
+
+    def _split(self, big):
         n, m = self.n, self.m
-        return [big[:, :n], big[:, n:2 * n], big[:, 2 * n:3 * n], big[:, 3 * n:3 * n + m], big[:, 3 * n + m:]]
+        return [big[..., :n], big[..., n:2 * n], big[..., 2 * n:3 * n], big[..., 3 * n:3 * n + m],
+                big[..., 3 * n + m:]]
+
+    def matrix_derivatives(self, gains):
+        """d(M, C, K, B0, B1)/d gain_j from the affine form (exact, made once per speed); differences otherwise."""
+        if self._affine is None:
+            return super().matrix_derivatives(gains)
+        dm = self.__dict__.get("_dmats")
+        if dm is None:
+            _, J, (cols, rows) = self._affine
+            dense = J.T.reshape(J.shape[1], cols, rows).transpose(0, 2, 1)               # (n_gains, rows, cols)
+            dm = self._dmats = self._split(dense)
+        return dm
 
     def initial_sigma(self) -> np.ndarray:
         """A starting point from the elements' own scales: 0.1 in of excursion, the dead band's clearance, half the
@@ -574,9 +756,13 @@ class StatisticalLinearization(EquivalentLinearization):
         return s0
 
     def case(self) -> dict:
-        return {"model": self.model.name, "profile": self.profile, "pdf": self.pdf, "speed_mph": self.speed_mph,
-                "track_class": self.track.number, "grid": self.grid, "scheme": self.scheme,
-                "sigma_low": self.sigma_low}
+        out = {"model": self.model.name, "profile": self.profile, "pdf": self.pdf, "speed_mph": self.speed_mph,
+               "track_class": self.track.number, "grid": self.grid, "band_hz": [float(self.f_hz[0]),
+                                                                                float(self.f_hz[-1])],
+               "scheme": self.scheme, "sigma_low": self.sigma_low}
+        if self.pdf == "trapezoidal_gaussian":
+            out |= {"blend_speeds_mph": list(self.blend_speeds_mph), "trapezoidal_share": self.blend}
+        return out
 
     def input_variance_outside_band(self) -> float:
         total = alignment_variance(1e-9, 1e9, self.V, self.track)
@@ -584,26 +770,63 @@ class StatisticalLinearization(EquivalentLinearization):
         return float(1 - band / total)
 
 
-@lru_cache(maxsize=64)
-def _hardening_table(k1: float, k2: float, d: float):
-    grid = np.logspace(np.log10(d) - 3, np.log10(d) + 3, 241)
-    dens = trapezoidal_density(d)
-    vals = [describing_gain(lambda x: hardening_force(x, k1, k2, d), s_, dens, kinks=[d]) for s_ in grid]
+@lru_cache(maxsize=256)
+def _quadrature_table(kind: str, params: tuple, density: Density, sigma_low: float):
+    """Gains of a scalar element under a registered density on a log grid of sigma (4.17), made once per element."""
+    if kind == "dead":
+        k, d = params
+        f, kinks, scale = (lambda x: deadband_force(x, k, d)), [d], d
+    elif kind == "hard":
+        k1, k2, d = params
+        f, kinks, scale = (lambda x: hardening_force(x, k1, k2, d)), [d], d
+    else:
+        (t0,) = params
+        f, kinks, scale = (lambda x: t0 * np.sign(x)), [], sigma_low
+    grid = np.logspace(np.log10(scale) - 3, np.log10(scale) + 3, 241)
+    vals = [describing_gain(f, s_, density, kinks=kinks) for s_ in grid]
     return np.log(grid), np.array(vals)
 
 
-def statlin(model, **options) -> StatlinResult:
-    """Statistical linearization of a generated model for one case (see :class:`StatisticalLinearization`).
+def _quadrature_gain(kind, params, density, sigma, sigma_low):
+    if kind == "coul":
+        sigma = max(sigma, sigma_low)                 # lock-up: the gain held below sigma_low (Section 4.4)
+    lg, vals = _quadrature_table(kind, params, density, sigma_low)
+    ls = np.log(sigma)
+    if not lg[0] <= ls <= lg[-1]:
+        raise OutOfTableError(f"rms {sigma:.3g} outside the {density.name} gain table of a {kind} element "
+                              f"({np.exp(lg[0]):.3g} to {np.exp(lg[-1]):.3g})", sigma, np.exp(lg[0]), np.exp(lg[-1]))
+    return float(np.interp(ls, lg, vals))
+
+
+def statlin(model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis", *,
+            start_mph: float | None = 30.0, **options) -> StatlinResult:
+    """Statistical linearization of a generated model at one speed.
+
+    The speed is reached along the branch of fixed points from ``start_mph`` (pseudo-arclength continuation in
+    speed, :func:`railgen.solvers.continuation.follow_branch`), so the solution is the one a stability sweep from
+    the same start reports at this speed: where several fixed points coexist (past a fold), it is the first one the
+    branch reaches.  At or below ``start_mph`` (or with ``start_mph=None``, or the ``anderson``/``thesis`` schemes)
+    the condition is solved directly at the speed.
 
     Parameters
     ----------
     model : railgen.models.GeneratedModel
+    profile, pdf, speed_mph, track_class, grid
+        The case (see :class:`StatisticalLinearization`).
+    start_mph : float or None
+        Where the branch starts (a speed with a single, stable fixed point); default 30 mph.
     **options
-        ``profile``, ``pdf``, ``speed_mph``, ``track_class``, ``grid``, ``scheme``, ``sigma_low``,
-        ``parameters``, ``tol``, ``max_iterations``.
+        Keyword options of :class:`StatisticalLinearization`: ``scheme``, ``sigma_low``, ``parameters``, ``tol``,
+        ``max_iterations``, ``geometry``, ``blend_speeds_mph``, ``thesis_bounds``.
 
     Returns
     -------
     StatlinResult
+        With ``status`` (:class:`SLStatus`); ``branch`` says how the speed was reached.
     """
-    return StatisticalLinearization(model, **options).solve()
+    sl = StatisticalLinearization(model, profile, pdf, speed_mph, track_class, grid, **options)
+    if start_mph is None or speed_mph <= start_mph or sl.scheme != "newton":
+        return sl.solve()
+    from .continuation import follow_branch
+    br = follow_branch(sl.with_speed(start_mph), [speed_mph])
+    return br.result_at(speed_mph)

@@ -31,7 +31,9 @@ from pathlib import Path
 import numpy as np
 
 from .parallel import cached_model, run_cases
-from .statlin import StatisticalLinearization
+from .geometry_gains import axle_clearance
+from .fixed_point import SLStatus
+from .statlin import statlin
 from .sweep import speed_range, stability_sweep
 from .track import MPH
 from .track import track_class as _track_class
@@ -108,10 +110,13 @@ class StudyResult:
             for c in cols:
                 if c in ("case", "speed_mph"):
                     continue
-                grid = np.full((len(cases), len(speeds)), np.nan)
+                text = any(isinstance(r[c], str) for r in self.table)
+                grid = np.full((len(cases), len(speeds)), "" if text else np.nan, dtype=object if text else float)
                 for r in self.table:
-                    grid[cases.index(r["case"]), speeds.index(r["speed_mph"])] = num(r[c])
-                data[c] = (("case", "speed_mph"), grid)
+                    v = r[c]
+                    grid[cases.index(r["case"]), speeds.index(r["speed_mph"])] = \
+                        ("" if v is None else str(v)) if text else num(v)
+                data[c] = (("case", "speed_mph"), grid.astype(str) if text else grid)
             return xr.Dataset(data, coords={"case": [str(c) for c in cases], "speed_mph": speeds}, attrs=attrs)
         data = {}
         for c in cols:
@@ -165,8 +170,15 @@ def _json_ready(obj):
 
 # --- tasks (module level, so that worker processes and Dask can run them) -----------------------------------------
 def _statlin_task(case):
+    """One SL at one speed, reached along the branch (:func:`railgen.solvers.statlin.statlin`)."""
     model = cached_model(case["model"])
-    return StatisticalLinearization(model, **case["options"]).solve()
+    return statlin(model, **case["options"])
+
+
+def _sweep_task(case):
+    """One branch in speed with its critical speed (:func:`railgen.solvers.sweep.stability_sweep`)."""
+    model = cached_model(case["model"])
+    return stability_sweep(model, case["speeds"], **case["options"])
 
 
 def _simulate_task(case):
@@ -208,32 +220,48 @@ def _run_statlin(model, option_list, workers, scheduler, progress, desc):
     return run_cases(_statlin_task, cases, workers=workers, scheduler=scheduler, progress=progress, desc=desc)
 
 
+def _run_sweeps(model, speeds, option_list, workers, scheduler, progress, desc):
+    cases = [{"model": str(model.folder), "speeds": list(speeds), "options": o} for o in option_list]
+    return run_cases(_sweep_task, cases, workers=workers, scheduler=scheduler, progress=progress, desc=desc)
+
+
 def _ld(ld: dict) -> dict:
     keys = ("real", "imag", "damping_ratio", "frequency_hz")
     return {k: (ld.get(k) if ld else None) for k in keys}
 
 
+def _critical_summary(sw) -> dict:
+    """The critical speed of a sweep as summary columns: speed, kind (crossing or fold), the mode, its frequency."""
+    c = sw.critical or {}
+    return {"critical_speed_mph": sw.critical_speed_mph, "critical_kind": c.get("kind"), "critical_mode": c.get("mode"),
+            "critical_frequency_hz": c.get("frequency_hz"),
+            "hysteresis_mph": c.get("hysteresis_mph")}
+
+
 # --- speed sweeps ---------------------------------------------------------------------------------------------------
 def sweep_curves(sw) -> dict:
     """The figure data of a :class:`railgen.solvers.sweep.StabilitySweep`: least damped mode against speed, the root
-    locus, and the least damped mode's shape at the last speed with a stationary solution."""
+    locus, the least damped mode's shape at the last stable speed, and the tracked modes along the branch."""
     speeds = list(sw.speeds_mph)
-    stable = [k for k, r in enumerate(sw.least_damped) if r["converged"]]
+    stable = [k for k, s in enumerate(sw.status) if s == "stable"]
     near = stable[-1] if stable else None
     return {"speeds_mph": speeds,
             "damping_ratio": [r["damping_ratio"] for r in sw.least_damped],
             "frequency_hz": [r["frequency_hz"] for r in sw.least_damped],
-            "converged": [r["converged"] for r in sw.least_damped],
+            "converged": [s in ("stable", "unstable") for s in sw.status],
+            "status": list(sw.status),
             "critical_speed_mph": sw.critical_speed_mph,
+            "critical": sw.critical,
             "eigenvalues": [None if e is None else np.column_stack([e.real, e.imag]) for e in sw.eigenvalues],
             "mode_shape": None if near is None else sw.mode_shapes[near],
-            "mode_shape_speed_mph": None if near is None else speeds[near]}
+            "mode_shape_speed_mph": None if near is None else speeds[near],
+            "modes": sw.modes,
+            "branch": sw.branch}
 
 
-def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_class=6, grid="dense",
-                parameters=None, gains="statlin", fixed_gains=None, workers=None, scheduler=None, progress=None,
-                label=None) -> StudyResult:
-    """Least damped mode (damping ratio, frequency) against speed and the critical speed.
+def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_class=6, grid="thesis",
+                parameters=None, workers=None, scheduler=None, progress=None, label=None, sweep=None) -> StudyResult:
+    """The SL branch against speed: status, least damped and tracked modes, rms, and the critical speed.
 
     Parameters
     ----------
@@ -242,29 +270,47 @@ def speed_sweep(model, speeds_mph, profile="heumann", pdf="trapezoidal", track_c
         Increasing speeds (at least two).
     profile, pdf, track_class, grid, parameters
         The case (:class:`railgen.solvers.statlin.StatisticalLinearization`).
-    gains : {"statlin", "fixed"}
-        SL-converged gains at each speed, or ``fixed_gains`` (linear analysis).
     workers, scheduler, progress
-        Where the speeds run (:func:`railgen.solvers.parallel.run_cases`).
+        Where the sweep runs (:func:`railgen.solvers.parallel.run_cases`; one branch is one task).
+    label : str, optional
+        The case's name in the table.
+    sweep : StabilitySweep, optional
+        An already computed sweep of this case (the multi-case studies pass theirs).
 
     Returns
     -------
     StudyResult
-        Table rows {case, speed_mph, real, imag, damping_ratio, frequency_hz, converged, mode_change}; summary
-        {case, critical_speed_mph}; curves with the root locus and the mode shape nearest the critical speed.
+        Table rows {case, speed_mph, status, least damped mode (name, real, imag, damping ratio, frequency), the
+        kinematic modes' real parts, excursion rms}; summary {case, critical speed, its kind and mode, hysteresis};
+        curves with the root locus, the mode shape and the branch.
     """
     speeds = speed_range(speeds_mph)
     opts = _sl_options(profile, pdf, track_class, grid, parameters)
-    sw = stability_sweep(model, speeds, gains=gains, fixed_gains=fixed_gains, workers=workers, scheduler=scheduler,
-                         progress=progress, **opts)
+    if sweep is None:
+        (sweep,) = _run_sweeps(model, speeds, [opts], workers, scheduler, progress, f"{model.name} branch")
+    sw = sweep
     label = label or f"{model.name} {profile} {pdf} class {track_class}"
-    rows = [{"case": label, "speed_mph": v, **{k: r[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")},
-             "converged": r["converged"], "mode_change": r["mode_change"]} for v, r in zip(speeds, sw.least_damped)]
+    kin = [k for k in sw.modes if k.startswith("kinematic")]
+    rows = []
+    for k, (v, st, r) in enumerate(zip(speeds, sw.status, sw.least_damped)):
+        row = {"case": label, "speed_mph": v, "status": st, "least_damped_mode": r["mode"],
+               **{key: r[key] for key in ("real", "imag", "damping_ratio", "frequency_hz")}}
+        row.update({f"real_{m}": sw.modes[m]["real"][k] for m in kin})
+        row.update({f"rms_{z}": sw.rms[z][k] for z in sw.rms if z.startswith("excursion")})
+        rows.append(row)
     curves = {"sweeps": {label: sweep_curves(sw)}}
     inputs = {"model": model.name, "profile": profile, "pdf": pdf, "track_class": track_class, "grid": grid,
-              "gains": gains, "parameters": parameters or {}, "speeds_mph": speeds}
-    summary = [{"case": label, "critical_speed_mph": sw.critical_speed_mph, "mode_changes_mph": sw.mode_changes}]
+              "parameters": parameters or {}, "speeds_mph": speeds, "start_mph": sw.inputs.get("start_mph")}
+    summary = [{"case": label, **_critical_summary(sw), "mode_changes_mph": sw.mode_changes}]
     return StudyResult("speed_sweep", inputs, rows, summary, curves)
+
+
+def _sweeps(model, speeds_mph, labels, option_list, workers, scheduler, progress, desc):
+    """Several cases' branches (in parallel), each as a :func:`speed_sweep` result."""
+    speeds = speed_range(speeds_mph)
+    sweeps = _run_sweeps(model, speeds, option_list, workers, scheduler, progress, desc)
+    return [speed_sweep(model, speeds, o["profile"], o["pdf"], o["track_class"], o["grid"], o.get("parameters"),
+                        label=lab, sweep=sw) for lab, o, sw in zip(labels, option_list, sweeps)]
 
 
 def _merge(name, inputs, results, notes=(), extra_curves=None, summary_extra=None):
@@ -282,7 +328,7 @@ def _merge(name, inputs, results, notes=(), extra_curves=None, summary_extra=Non
 
 
 def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="trapezoidal", track_class=6,
-                       grid="dense", workers=None, scheduler=None, progress=None) -> StudyResult:
+                       grid="thesis", workers=None, scheduler=None, progress=None) -> StudyResult:
     """Least damped mode against speed for several wheel profiles (Section 6.2.1, Figures 6.2 and 6.3).
 
     Parameters
@@ -303,8 +349,8 @@ def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="
         linearized effective conicity lambda(sigma) of each profile (Figure 6.2).
     """
     from .wheel_rail_gains import geometry_gains
-    results = [speed_sweep(model, speeds_mph, p, pdf, track_class, grid, workers=workers, scheduler=scheduler,
-                           progress=progress, label=p) for p in profiles]
+    results = _sweeps(model, speeds_mph, list(profiles), [_sl_options(p, pdf, track_class, grid) for p in profiles],
+                      workers, scheduler, progress, "profiles")
     conicity = {}
     for p in profiles:
         t = geometry_gains(p, "gaussian" if pdf == "gaussian" else "trapezoidal")
@@ -315,7 +361,7 @@ def profile_comparison(model, speeds_mph, profiles=("new_aar", "heumann"), pdf="
 
 
 def breakout_study(model, speeds_mph, torques_lbin=(1.0e5, 1.0e4), profile="heumann", pdf="trapezoidal",
-                   track_class=6, grid="dense", workers=None, scheduler=None, progress=None) -> StudyResult:
+                   track_class=6, grid="thesis", workers=None, scheduler=None, progress=None) -> StudyResult:
     """Critical speed against the centreplate breakout torque (Section 6.2.4: 100,000 and 10,000 lb-in).
 
     Parameters
@@ -336,20 +382,19 @@ def breakout_study(model, speeds_mph, torques_lbin=(1.0e5, 1.0e4), profile="heum
              if info["kind"] == "coulomb"}
     if not names:
         raise ValueError(f"model {model.name} has no Coulomb centreplate: no breakout torque to vary")
-    results = []
     for T in torques_lbin:
         if not T > 0:
             raise ValueError(f"a breakout torque must be positive, got {T}")
-        results.append(speed_sweep(model, speeds_mph, profile, pdf, track_class, grid,
-                                   parameters={n: float(T) for n in names}, workers=workers, scheduler=scheduler,
-                                   progress=progress, label=f"T = {T:g} lb-in"))
+    results = _sweeps(model, speeds_mph, [f"T = {T:g} lb-in" for T in torques_lbin],
+                      [_sl_options(profile, pdf, track_class, grid, {n: float(T) for n in names}) for T in torques_lbin],
+                      workers, scheduler, progress, "breakout torques")
     inputs = {"model": model.name, "torques_lbin": list(map(float, torques_lbin)), "profile": profile, "pdf": pdf,
               "track_class": track_class, "grid": grid, "speeds_mph": speed_range(speeds_mph)}
     return _merge("breakout_study", inputs, results,
                   summary_extra=[{"breakout_torque_lbin": float(T)} for T in torques_lbin])
 
 
-def hardening_study(model, speeds_mph, track_classes=(6, 4), profile="heumann", pdf="trapezoidal", grid="dense",
+def hardening_study(model, speeds_mph, track_classes=(6, 4), profile="heumann", pdf="trapezoidal", grid="thesis",
                     workers=None, scheduler=None, progress=None) -> StudyResult:
     """Critical speed with the hardening primary yaw spring and with a linear one of stiffness k_psi1 (6.2.2).
 
@@ -373,13 +418,13 @@ def hardening_study(model, speeds_mph, track_classes=(6, 4), profile="heumann", 
         raise ValueError(f"model {model.name} has no hardening spring")
     P = dict(zip(model.parameter_names, model.parameters()))
     linear = {s["stiffness_outside"]: float(P[s["stiffness"]]) for s in springs}
-    results, extra = [], []
+    labels, opts, extra = [], [], []
     for spring, params in (("hardening", None), ("linear", linear)):
         for c in track_classes:
-            results.append(speed_sweep(model, speeds_mph, profile, pdf, c, grid, parameters=params, workers=workers,
-                                       scheduler=scheduler, progress=progress,
-                                       label=f"{spring} yaw spring, class {c}"))
+            labels.append(f"{spring} yaw spring, class {c}")
+            opts.append(_sl_options(profile, pdf, c, grid, params))
             extra.append({"spring": spring, "track_class": c})
+    results = _sweeps(model, speeds_mph, labels, opts, workers, scheduler, progress, "yaw springs")
     inputs = {"model": model.name, "track_classes": list(track_classes), "profile": profile, "pdf": pdf,
               "grid": grid, "speeds_mph": speed_range(speeds_mph)}
     return _merge("hardening_study", inputs, results, summary_extra=extra,
@@ -402,22 +447,27 @@ def _wheelsets_per_truck(model) -> int:
 
 
 def clearance_study(model, speed_mph=80.0, cases=None, profile="new_aar", pdf="trapezoidal", track_class=6,
-                    grid="dense", speeds_mph=None, sweep_cases=(1, 7), workers=None, scheduler=None,
-                    progress=None) -> StudyResult:
-    """The axle-clearance cases of Table 6.2: damping of the least damped mode at one speed (80 mph).
+                    grid="thesis", speeds_mph=None, workers=None, scheduler=None, progress=None) -> StudyResult:
+    """The axle-clearance cases of Table 6.2: "the damping value of the mode which becomes unstable at the critical
+    speed", at one speed (80 mph), with each case's critical speed.
+
+    Every case is followed as a branch in speed (``speeds_mph``, which must include ``speed_mph``); the tracked mode
+    that crosses at the case's critical speed (or whose branch the solution jumps to at a fold) is the one whose
+    damping is reported at ``speed_mph``, next to the least damped mode there.
 
     Parameters
     ----------
     cases : dict, optional
         case -> clearance factors per axle of a truck (default :data:`TABLE_6_2_CASES`).
     speeds_mph : sequence, optional
-        When given, the cases ``sweep_cases`` are also swept over speed for their critical speeds (Figure 6.7).
+        The branch's speeds (default 30 to 130 mph by 5, with ``speed_mph``).
 
     Returns
     -------
     StudyResult
-        Rows {case, factor_axle_i, clearance_axle_i, converged, real, imag, damping_ratio, frequency_hz,
-        excursion rms}; summary with the critical speeds of the swept cases.
+        Rows {case, factor_axle_i, clearance_axle_i, status, critical mode and its damping ratio and frequency at
+        ``speed_mph``, least damped mode, critical speed and kind, excursion rms}; summary {case, damping_ratio,
+        critical_speed_mph, status}.
     """
     cases = dict(TABLE_6_2_CASES if cases is None else cases)
     per_truck = _wheelsets_per_truck(model)
@@ -429,6 +479,10 @@ def clearance_study(model, speed_mph=80.0, cases=None, profile="new_aar", pdf="t
     if not names:
         raise ValueError(f"model {model.name} has no dead-band primary lateral springs (axle clearances)")
     P = dict(zip(model.parameter_names, model.parameters()))
+    speeds = sorted(set(np.round(np.arange(30.0, 130.1, 5.0), 10)) | {float(speed_mph)}) if speeds_mph is None \
+        else speed_range(speeds_mph)
+    if float(speed_mph) not in speeds:
+        raise ValueError(f"speeds_mph must include speed_mph ({speed_mph:g} mph)")
 
     def overrides(factors):
         if len(factors) != per_truck:
@@ -436,34 +490,43 @@ def clearance_study(model, speed_mph=80.0, cases=None, profile="new_aar", pdf="t
         return {nm: float(P[nm] * factors[(i - 1) % per_truck]) for i, nm in names.items()}
 
     keys = sorted(cases)
-    results = _run_statlin(model, [_sl_options(profile, pdf, track_class, grid, overrides(cases[c]), None, speed_mph)
-                                   for c in keys], workers, scheduler, progress, "clearance cases")
-    rows = []
-    for c, res in zip(keys, results):
+    results = _sweeps(model, speeds, [f"case {c}" for c in keys],
+                      [_sl_options(profile, pdf, track_class, grid, overrides(cases[c])) for c in keys],
+                      workers, scheduler, progress, "clearance cases")
+    rows, curves = [], {"sweeps": {}}
+    at = speeds.index(float(speed_mph))
+    for c, st in zip(keys, results):
+        sc = st.curves["sweeps"][f"case {c}"]
+        curves["sweeps"][f"case {c}"] = sc
+        crit = sc["critical"] or {}
+        mode = crit.get("mode")
+        tracked = sc["modes"].get(mode) if mode else None
+        r = st.table[at]
         row = {"case": c}
         row.update({f"factor_axle_{k + 1}": float(f) for k, f in enumerate(cases[c])})
         row.update({f"clearance_axle_{k + 1}_in": float(P[names[k + 1]] * f) for k, f in enumerate(cases[c])})
-        row.update({"converged": res.converged, **_ld(res.least_damped)})
-        row.update({f"rms_excursion_{i}": res.rms.get(f"excursion_{i}") for i in sorted(names)})
+        row.update({"status": r["status"], "critical_mode": mode,
+                    "damping_ratio": None if tracked is None else tracked["damping_ratio"][at],
+                    "frequency_hz": None if tracked is None else tracked["frequency_hz"][at],
+                    "least_damped_mode": r["least_damped_mode"], "least_damped_damping_ratio": r["damping_ratio"],
+                    "critical_speed_mph": crit.get("speed_mph"), "critical_kind": crit.get("kind")})
+        row.update({f"rms_excursion_{i}": r.get(f"rms_excursion_{i}") for i in sorted(names)})
         rows.append(row)
-    summary = [{"case": r["case"], "damping_ratio": r["damping_ratio"], "converged": r["converged"]} for r in rows]
-    curves = {"sweeps": {}}
-    if speeds_mph is not None:
-        for c in sweep_cases:
-            sw = speed_sweep(model, speeds_mph, profile, pdf, track_class, grid, parameters=overrides(cases[c]),
-                             workers=workers, scheduler=scheduler, progress=progress, label=f"case {c}")
-            curves["sweeps"].update(sw.curves["sweeps"])
-            summary.append({"case": c, "critical_speed_mph": sw.summary[0]["critical_speed_mph"]})
+    summary = [{"case": r["case"], "damping_ratio": r["damping_ratio"], "critical_mode": r["critical_mode"],
+                "critical_speed_mph": r["critical_speed_mph"], "status": r["status"]} for r in rows]
     inputs = {"model": model.name, "speed_mph": float(speed_mph), "profile": profile, "pdf": pdf,
-              "track_class": track_class, "grid": grid, "cases": {str(k): list(v) for k, v in cases.items()}}
+              "track_class": track_class, "grid": grid, "speeds_mph": speeds,
+              "cases": {str(k): list(v) for k, v in cases.items()}}
     return StudyResult("clearance_study", inputs, rows, summary, curves,
                        ["Table 6.2's arrows are illegible in the scan: cases 1, 4 and 7 follow the text, the others "
-                        "are single-axle +-50 % variations (railgen.solvers.studies.TABLE_6_2_CASES)"])
+                        "are single-axle +-50 % variations (railgen.solvers.studies.TABLE_6_2_CASES)",
+                        "damping_ratio: the tracked mode that becomes unstable at the case's critical speed, at "
+                        f"{speed_mph:g} mph (Table 6.2's column)"])
 
 
 # --- one speed, several cases ---------------------------------------------------------------------------------------
 def track_class_study(model, speed_mph=60.0, track_classes=(6, 5, 4), profile="heumann", pdf="trapezoidal",
-                      grid="dense", workers=None, scheduler=None, progress=None) -> StudyResult:
+                      grid="thesis", workers=None, scheduler=None, progress=None) -> StudyResult:
     """Truck and carbody lateral acceleration rms and PSDs on several track classes (6.2.2, Figure 6.4).
 
     The summary compares the ratio of mean-square truck accelerations with the ratio of the roughness parameters
@@ -487,23 +550,28 @@ def track_class_study(model, speed_mph=60.0, track_classes=(6, 5, 4), profile="h
     ref_class = track_classes[0]
     ref = results[0]
     rows, psds, summary = [], {}, []
+    labels = [k for r in results for k in r.acceleration_rms_g] or ["truck_1", "carbody"]
+    labels = list(dict.fromkeys(labels))
     for c, res in zip(track_classes, results):
         A = _track_class(c).A_a
-        row = {"track_class": c, "A_a": A, "converged": res.converged, **_ld(res.least_damped)}
-        row.update({f"acceleration_rms_g_{k}": v for k, v in res.acceleration_rms_g.items()})
+        ok = res.status == SLStatus.STABLE
+        row = {"track_class": c, "A_a": A, "status": str(res.status), **_ld(res.least_damped)}
+        row.update({f"acceleration_rms_g_{k}": res.acceleration_rms_g.get(k) if ok else None for k in labels})
         rows.append(row)
-        if res.converged:
+        if ok:
             psds[f"class {c}"] = {"frequency_hz": res.frequencies_hz, **res.acceleration_psd_g}
-            if ref.converged:
-                ms = {k: (v / ref.acceleration_rms_g[k]) ** 2 for k, v in res.acceleration_rms_g.items()}
-                summary.append({"track_class": c, "A_ratio_to_class_%d" % ref_class: A / _track_class(ref_class).A_a,
-                                **{f"mean_square_ratio_{k}": v for k, v in ms.items()}})
+        both = ok and ref.status == SLStatus.STABLE
+        # every class shows in the summary: without a stationary solution its ratios are None, with its status
+        summary.append({"track_class": c, "status": str(res.status),
+                        "A_ratio_to_class_%d" % ref_class: A / _track_class(ref_class).A_a,
+                        **{f"mean_square_ratio_{k}": ((res.acceleration_rms_g[k] / ref.acceleration_rms_g[k]) ** 2
+                                                      if both else None) for k in labels}})
     inputs = {"model": model.name, "speed_mph": float(speed_mph), "track_classes": list(track_classes),
               "profile": profile, "pdf": pdf, "grid": grid}
     return StudyResult("track_class_study", inputs, rows, summary, {"acceleration_psd_g": psds})
 
 
-def half_vs_full(half, full, speed_mph=95.0, profile="new_aar", pdf="trapezoidal", track_class=6, grid="dense",
+def half_vs_full(half, full, speed_mph=95.0, profile="new_aar", pdf="trapezoidal", track_class=6, grid="thesis",
                  workers=None, scheduler=None, progress=None) -> StudyResult:
     """Half against full carbody at one speed, laid out as Table 6.1 (and the PSDs of Figure 6.1).
 
@@ -526,32 +594,33 @@ def half_vs_full(half, full, speed_mph=95.0, profile="new_aar", pdf="trapezoidal
              for m in (half, full)]
     rh, rf = run_cases(_statlin_task, cases, workers=workers, scheduler=scheduler, progress=progress,
                        desc="half and full carbody")
-    for m, r in ((half, rh), (full, rf)):
-        if not r.converged:
-            raise ValueError(f"{m.name} at {speed_mph} mph: {r.message}")
     per_truck = _wheelsets_per_truck(half)
 
     def pct(a, b):
         return None if (a is None or b is None or a == 0) else 100.0 * (b - a) / a
 
     rows = []
+    ok_h, ok_f = rh.status == SLStatus.STABLE, rf.status == SLStatus.STABLE
+    hr = rh.rms if ok_h else {}
+    fr = rf.rms if ok_f else {}
+    ha = rh.acceleration_rms_g if ok_h else {}
+    fa = rf.acceleration_rms_g if ok_f else {}
     for kind in ("excursion", "lateral_stroke"):
         for i in range(1, per_truck + 1):
-            h, f1, f2 = rh.rms[f"{kind}_{i}"], rf.rms.get(f"{kind}_{i}"), rf.rms.get(f"{kind}_{i + per_truck}")
+            h, f1, f2 = hr.get(f"{kind}_{i}"), fr.get(f"{kind}_{i}"), fr.get(f"{kind}_{i + per_truck}")
             rows.append({"quantity": f"{kind}_{i} ({i + per_truck}) [in]", "half": h, "full_front": f1,
                          "full_rear": f2, "difference_front_pct": pct(h, f1), "difference_rear_pct": pct(h, f2)})
-    h = rh.acceleration_rms_g["carbody"]
-    rows.append({"quantity": "carbody acceleration [g]", "half": h, "full_front": rf.acceleration_rms_g["carbody"],
-                 "full_rear": None, "difference_front_pct": pct(h, rf.acceleration_rms_g["carbody"]),
-                 "difference_rear_pct": None})
-    h = rh.acceleration_rms_g["truck_1"]
-    f1, f2 = rf.acceleration_rms_g.get("truck_1"), rf.acceleration_rms_g.get("truck_2")
+    h = ha.get("carbody")
+    rows.append({"quantity": "carbody acceleration [g]", "half": h, "full_front": fa.get("carbody"),
+                 "full_rear": None, "difference_front_pct": pct(h, fa.get("carbody")), "difference_rear_pct": None})
+    h = ha.get("truck_1")
+    f1, f2 = fa.get("truck_1"), fa.get("truck_2")
     rows.append({"quantity": "truck acceleration [g]", "half": h, "full_front": f1, "full_rear": f2,
                  "difference_front_pct": pct(h, f1), "difference_rear_pct": pct(h, f2)})
-    summary = [{"model": m.name, **_ld(r.least_damped)} for m, r in ((half, rh), (full, rf))]
-    curves = {"psd_lateral_stroke_1": {"half": {"frequency_hz": rh.frequencies_hz, "psd": rh.psd["lateral_stroke_1"]},
-                                       "full": {"frequency_hz": rf.frequencies_hz,
-                                                "psd": rf.psd["lateral_stroke_1"]}}}
+    summary = [{"model": m.name, "status": str(r.status), "message": r.message, **_ld(r.least_damped)}
+               for m, r in ((half, rh), (full, rf))]
+    curves = {"psd_lateral_stroke_1": {lab: {"frequency_hz": r.frequencies_hz, "psd": r.psd["lateral_stroke_1"]}
+                                       for lab, r, ok in (("half", rh, ok_h), ("full", rf, ok_f)) if ok}}
     inputs = {"half": half.name, "full": full.name, "speed_mph": float(speed_mph), "profile": profile, "pdf": pdf,
               "track_class": track_class, "grid": grid}
     return StudyResult("half_vs_full", inputs, rows, summary, curves)
@@ -651,11 +720,11 @@ def sl_vs_simulation(model, geometry, speed_mph=40.0, profile="heumann", pdfs=("
                "simulation_ci_high": float(np.sqrt(np.mean([x["rms_ci"][1] ** 2 for x in st]))),
                "simulation_peak": float(max(x["peak"] for x in st))}
         for p, r in zip(pdfs, sls):
-            v = r.rms.get(k) if r.converged else None
+            v = r.rms.get(k) if r.status == SLStatus.STABLE else None
             row[f"{p}_rms"] = v
             row[f"{p}_difference_pct"] = None if (v is None or rms == 0) else 100.0 * (v - rms) / rms
         rows.append(row)
-    summary = [{"pdf": p, "converged": r.converged, "iterations": r.iterations, "message": r.message,
+    summary = [{"pdf": p, "status": str(r.status), "iterations": r.iterations, "message": r.message,
                 "max_abs_difference_pct": max((abs(row[f"{p}_difference_pct"]) for row in rows
                                                if row[f"{p}_difference_pct"] is not None), default=None)}
                for p, r in zip(pdfs, sls)]
@@ -663,9 +732,9 @@ def sl_vs_simulation(model, geometry, speed_mph=40.0, profile="heumann", pdfs=("
     for k in sims[0]["stats"]:
         s0 = sims[0]["psd"][k]
         curves["psd"][k] = {"simulation": s0, **{p: {"frequency_hz": r.frequencies_hz, "psd": r.psd[k]}
-                                                 for p, r in zip(pdfs, sls) if r.converged}}
+                                                 for p, r in zip(pdfs, sls) if r.status == SLStatus.STABLE}}
         curves["pdf"][k] = {"simulation": sims[0]["pdf"][k], "rms": sims[0]["stats"][k]["rms"]}
-    clearance = StatisticalLinearization._axle_clearance(model)
+    clearance = axle_clearance(model)
     inputs = {"model": model.name, "profile": profile_label or profile, "speed_mph": float(speed_mph),
               "pdfs": list(pdfs), "track_class": track_class, "duration_s": duration_s, "seeds": list(seeds),
               "dt": dt, "grid": grid, "axle_clearance_in": clearance}

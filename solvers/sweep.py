@@ -1,9 +1,15 @@
-"""Stability against speed: the least damped mode of the equivalent-linear system and the critical speed.
+"""Stability against speed: the branch of SL fixed points, its tracked modes, and the critical speed as a crossing.
 
-At each speed the gains are either the SL-converged ones (nonlinear analysis) or fixed (a purely linear analysis).
-The least damped mode is followed from speed to speed by its mode shape (modal assurance criterion), so a change of
-the mode that is least damped is reported, not hidden.  The critical speed is found by bracketing the sign change of
-the mode's real part on the sweep and refining it with Brent's method, not read off the grid.
+The stationary (SL) solutions are followed in speed as one branch (:func:`railgen.solvers.continuation.follow_branch`);
+every point of it carries the eigenvalues and mode shapes of its equivalent-linear system.  The modes are tracked
+from point to point by their shapes (:func:`railgen.solvers.stability.track_modes`) and named from them
+(kinematic/hunting mode of each truck, carbody lateral, ...), so a curve of one mode never jumps to another.
+
+The critical speed is the first loss of stability along the path a slowly accelerating vehicle takes: the branch
+where it reaches each speed for the first time.  Either a tracked mode's real part crosses zero there (located by
+root finding on the branch, not read off the grid), or the stable branch ends in a fold and the solution jumps to a
+branch that is unstable (the critical speed is then the fold's, reported with the jump and the speed down to which
+the jumped-to branch persists: the hysteresis).
 """
 from __future__ import annotations
 
@@ -12,11 +18,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .parallel import cached_model, run_cases
-from .stability import least_damped_mode, modes
+from .continuation import follow_branch
+from .fixed_point import SLStatus
+from .stability import label_tracked_modes, least_damped_mode, mac, track_modes
 from .statlin import StatisticalLinearization
 
-__all__ = ["StabilitySweep", "stability_sweep", "mac"]
+__all__ = ["StabilitySweep", "stability_sweep", "speed_range", "mac"]
 
 
 def speed_range(speeds_mph) -> list:
@@ -27,174 +34,356 @@ def speed_range(speeds_mph) -> list:
     return speeds
 
 
-def mac(a, b) -> float:
-    """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) of two complex mode shapes."""
-    return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
-
-
 @dataclass(frozen=True)
 class StabilitySweep:
-    """Least damped mode against speed.
+    """Stability of the stationary SL solution against speed.
 
     Attributes
     ----------
     inputs : dict
     speeds_mph : list of float
+        The requested speeds.
+    status : list of str
+        Per speed: ``stable``, ``unstable``, ``fold``, ``not_converged`` or ``out_of_table``
+        (:class:`railgen.solvers.fixed_point.SLStatus`).
     least_damped : list of dict
-        Per speed: {real, imag, damping_ratio, frequency_hz, converged, mode_change}.
+        Per speed: {real, imag, damping_ratio, frequency_hz, mode, status} of the least damped mode at the speed's
+        fixed point (None values where there is none).
+    modes : dict
+        Tracked mode name -> {real, frequency_hz, damping_ratio}: lists over the requested speeds.
+    rms : dict
+        Nonlinearity input -> rms over the requested speeds (None where there is no fixed point).
     critical_speed_mph : float or None
-        Where the least damped mode's real part crosses zero (None when it does not in the range).
+        The first loss of stability (None when the branch stays stable over the range).
+    critical : dict or None
+        {speed_mph, kind ("crossing" or "fold"), mode, frequency_hz, damping_ratio_before, folds_before_mph,
+        jump_to (for a fold: {speed_mph, status, mode, real}), hysteresis_mph ([low, high]: where two stationary
+        solutions coexist)}.
+    folds : list of dict
+        Every fold of the branch: {speed_mph, turns, stable}.
+    branch : dict
+        The whole branch, point by point (arclength order): speed_mph, kind, stable, tangent_speed, rms of every
+        nonlinearity input, and each tracked mode's real part and frequency (the bifurcation diagram of the SL).
     mode_changes : list of float
-        Speeds at which a different mode became the least damped one.
+        Speeds at which a different tracked mode became the least damped one.
     eigenvalues : list
-        Per speed, every eigenvalue of the equivalent-linear system (None without gains): the root locus.
+        Per requested speed, every eigenvalue of the equivalent system (None without a fixed point): the root locus.
     mode_shapes : list
-        Per speed, the least damped mode's shape {dof: {magnitude, phase_deg}} (None without gains).
+        Per requested speed, the least damped mode's shape {dof: {magnitude, phase_deg}} (None without one).
     """
 
     inputs: dict
     speeds_mph: list
+    status: list
     least_damped: list
+    modes: dict
+    rms: dict
     critical_speed_mph: float | None
+    critical: dict | None = None
+    folds: list = field(default_factory=list)
+    branch: dict = field(default_factory=dict, repr=False)
     mode_changes: list = field(default_factory=list)
     eigenvalues: list = field(default_factory=list, repr=False)
     mode_shapes: list = field(default_factory=list, repr=False)
 
-    def to_dict(self, eigenvalues: bool = False) -> dict:
-        """JSON-ready dict; ``eigenvalues`` adds every speed's eigenvalues as (re, im) pairs (the root locus)."""
-        d = {k: v for k, v in asdict(self).items() if k not in ("eigenvalues", "mode_shapes")}
+    def to_dict(self, eigenvalues: bool = False, branch: bool = True) -> dict:
+        """JSON-ready dict; ``eigenvalues`` adds every speed's eigenvalues as (re, im) pairs (the root locus),
+        ``branch`` (default) the branch point by point."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("eigenvalues", "mode_shapes", "branch")}
         d["inputs"] = {k: v for k, v in d["inputs"].items() if k != "geometry"}
+        if branch:
+            d["branch"] = self.branch
         if eigenvalues:
             d["eigenvalues"] = [None if e is None else [[float(z.real), float(z.imag)] for z in e]
                                 for e in self.eigenvalues]
         return d
 
     def to_xarray(self):
-        """Least damped mode against speed as an ``xarray.Dataset``."""
+        """The requested speeds' least damped mode, status, rms and tracked modes as an ``xarray.Dataset``."""
         try:
             import xarray as xr
         except ImportError:
             raise ImportError("to_xarray needs xarray: pip install xarray (or railgen[test])") from None
-        col = lambda k: ("speed_mph", np.array([np.nan if r[k] is None else r[k] for r in self.least_damped]))  # noqa
-        return xr.Dataset({k: col(k) for k in ("real", "imag", "damping_ratio", "frequency_hz")},
-                          coords={"speed_mph": np.array(self.speeds_mph)},
-                          attrs={"critical_speed_mph": self.critical_speed_mph if self.critical_speed_mph else -1})
 
-    def plot(self, ax=None):
-        """Damping ratio of the least damped mode against speed, with the critical speed marked."""
-        import matplotlib
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 4))
-        z = [np.nan if r["damping_ratio"] is None else r["damping_ratio"] for r in self.least_damped]
-        ax.plot(self.speeds_mph, z, "o-")
-        ax.axhline(0.0, color="k", lw=0.5)
-        if self.critical_speed_mph:
-            ax.axvline(self.critical_speed_mph, color="r", ls="--", label=f"critical {self.critical_speed_mph:.1f} mph")
-            ax.legend()
-        ax.set_xlabel("speed [mph]")
-        ax.set_ylabel("damping ratio of the least damped mode")
-        return ax
+        def col(values):
+            return ("speed_mph", np.array([np.nan if v is None else v for v in values], dtype=float))
+
+        data = {k: col([r[k] for r in self.least_damped]) for k in ("real", "imag", "damping_ratio", "frequency_hz")}
+        data["status"] = ("speed_mph", np.array(self.status))
+        data.update({f"rms_{k}": col(v) for k, v in self.rms.items()})
+        for name, m in self.modes.items():
+            data[f"real_{name}"] = col(m["real"])
+            data[f"frequency_hz_{name}"] = col(m["frequency_hz"])
+        return xr.Dataset(data, coords={"speed_mph": np.array(self.speeds_mph)},
+                          attrs={"critical_speed_mph": self.critical_speed_mph if self.critical_speed_mph else -1,
+                                 "critical_kind": (self.critical or {}).get("kind", "none")})
 
 
-def _analyse(model, speed, gains_mode, options, fixed_gains, sigma0=None):
-    sl = StatisticalLinearization(model, speed_mph=speed, **options)
-    if gains_mode == "fixed":
-        gains, converged, msg = fixed_gains, True, "fixed gains"
-    else:
-        # the iteration only: the sweep needs the gains and the modes, not the spectra of a full result
-        sigma, converged, _, _, msg = sl.fixed_point(sigma0)
-        last = sl.__dict__.get("_last_response")
-        if converged and last is not None:
-            gains = last[0]
-        else:
-            try:
-                gains = sl.gains(sigma)
-            except ValueError:
-                return None, False, msg
-    M, C, K = sl.matrices(gains)[:3]
-    out = modes(M, C, K, model.coordinates)
-    if gains_mode != "fixed" and converged and np.max(out["eigenvalues"].real) >= 0:
-        converged, msg = False, "no stationary solution: the equivalent linear system is unstable (hunting)"
-    out["sigma"] = sigma if (gains_mode != "fixed" and converged) else None
-    return out, converged, msg
+def _plot_sweep(self, axes=None):
+    """Real part and frequency of the tracked modes along the branch: :func:`railgen.plots.plot_tracked_modes`."""
+    from railgen.plots import plot_tracked_modes
+    return plot_tracked_modes(self, axes)
 
 
-def _sweep_point(case):
-    """One speed of a sweep (a task of :func:`railgen.solvers.parallel.run_cases`): (modes, converged, message)."""
-    model = cached_model(case["model"]) if isinstance(case["model"], str) else case["model"]
-    return _analyse(model, case["speed"], case["gains"], case["options"], case["fixed_gains"])
+StabilitySweep.plot = _plot_sweep
 
 
-def stability_sweep(model, speeds_mph, gains="statlin", fixed_gains=None, workers: int | None = 1, scheduler=None,
-                    progress=None, **options) -> StabilitySweep:
-    """Least damped mode and critical speed over a speed range.
+def _shape_dict(shape, names):
+    big = np.argmax(np.abs(shape))
+    shape = shape / shape[big]
+    return {str(nm): {"magnitude": float(abs(v)), "phase_deg": float(np.degrees(np.angle(v)))}
+            for nm, v in zip(names, shape)}
+
+
+def stability_sweep(model, speeds_mph, profile="heumann", pdf="gaussian", track_class=6, grid="thesis", *,
+                    start_mph: float | None = 30.0, xtol_mph: float = 1e-3, **options) -> StabilitySweep:
+    """Stability of the stationary SL solution over a speed range, and the critical speed.
 
     Parameters
     ----------
     model : railgen.models.GeneratedModel
     speeds_mph : sequence of float
         Increasing speeds; at least two.
-    gains : {"statlin", "fixed"}
-        SL-converged gains at each speed, or ``fixed_gains`` (a linear analysis).
-    workers, scheduler, progress
-        Where the speeds run (:func:`railgen.solvers.parallel.run_cases`): in this process (``workers=1``, the
-        default), on local processes, or on a Dask cluster; the results are the same.  The critical speed's
-        refinement runs here, from the sweep's stationary solution at the last stable speed.
+    profile, pdf, track_class, grid
+        The case (:class:`railgen.solvers.statlin.StatisticalLinearization`).
+    start_mph : float or None
+        Where the branch starts: the lower of this and the first speed (default 30 mph), so that sweeps over
+        different ranges follow the same branch.  ``None`` starts at the first speed.
+    xtol_mph : float
+        Accuracy of the crossing's speed.
     **options
-        Passed to :class:`railgen.solvers.statlin.StatisticalLinearization` (profile, pdf, track_class, grid, ...).
+        Keyword options of :class:`~railgen.solvers.statlin.StatisticalLinearization` (``scheme``, ``sigma_low``,
+        ``parameters``, ``geometry``, ``blend_speeds_mph``, ...).  With the ``anderson`` or ``thesis`` scheme the
+        speeds are solved one after the other from the previous solution (natural continuation, no folds).
 
     Returns
     -------
     StabilitySweep
     """
     speeds = speed_range(speeds_mph)
-    if gains == "fixed" and fixed_gains is None:
-        raise ValueError("a fixed-gain sweep needs fixed_gains")
-    rows, changes, branch, eigs, shapes = [], [], [], [], []
-    prev_shape = None
-    here = workers == 1 and scheduler is None
-    cases = [{"model": model if here else str(model.folder), "speed": v, "gains": gains, "options": options,
-              "fixed_gains": fixed_gains} for v in speeds]
-    points = run_cases(_sweep_point, cases, workers=workers, scheduler=scheduler, progress=progress,
-                       desc=f"{model.name} speeds")
-    for v, (m, converged, msg) in zip(speeds, points):
-        branch.append(None if m is None else m.get("sigma"))
-        eigs.append(None if m is None else np.asarray(m["eigenvalues"]))
-        if m is None:
-            shapes.append(None)                    # no gains at all: beyond the tables, the wheelset is on its flanges
-            rows.append({"real": None, "imag": None, "damping_ratio": None, "frequency_hz": None,
-                         "converged": False, "mode_change": False, "message": msg})
-            continue
-        ld = least_damped_mode(m)
-        shapes.append(ld["mode_shape"])
-        shape = np.array([complex(d["magnitude"] * np.exp(1j * np.radians(d["phase_deg"])))
-                          for d in ld["mode_shape"].values()])
-        change = prev_shape is not None and mac(prev_shape, shape) < 0.5
-        if change:
-            changes.append(v)
-        prev_shape = shape
-        rows.append({k: ld[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} |
-                    {"converged": bool(converged), "mode_change": bool(change), "message": msg})
+    start = speeds[0] if start_mph is None else min(float(start_mph), speeds[0])
+    sl0 = StatisticalLinearization(model, profile, pdf, start, track_class, grid, **options)
+    inputs = {"model": model.name, "profile": sl0.profile, "pdf": pdf, "track_class": sl0.track.number,
+              "grid": sl0.grid, "scheme": sl0.scheme, "start_mph": start} | \
+             {k: v for k, v in options.items() if k not in ("parameters", "geometry", "scheme")}
+    if options.get("parameters"):
+        inputs["parameters"] = dict(options["parameters"])
+    if sl0.scheme != "newton":
+        return _natural_sweep(sl0, speeds, inputs)
+    br = follow_branch(sl0, speeds)
+    return _analyse_branch(sl0, br, speeds, inputs, xtol_mph)
+
+
+def _natural_sweep(sl0, speeds, inputs) -> StabilitySweep:
+    """The iteration schemes, speed after speed from the previous solution (stability judged at each solution)."""
+    sigma, pts = None, []
+    for v in speeds:
+        sl = sl0.with_speed(v)
+        fp = sl.fixed_point(sigma)
+        res = sl.result(fp)
+        if fp.converged:
+            sigma = fp.sigma
+        pts.append((v, res))
+    names = sl0.coordinate_names
+    status = [str(r.status) for _, r in pts]
+    ld = [({k: r.least_damped[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} | {"mode": None})
+          if r.converged else _empty_ld() for _, r in pts]
+    for row, s in zip(ld, status):
+        row["status"] = s
+    rms = {z: [r.rms.get(z) for _, r in pts] for z in sl0.z_names}
     crit = None
-    # the critical speed is where the stationary (SL-converged) solution's least damped mode reaches zero damping;
-    # a speed without a stationary solution lies beyond it (its eigenvalues, at unconverged gains, mean nothing)
-    reals = [r["real"] if (r["converged"] and r["real"] is not None) else np.inf for r in rows]
-
-    for k in range(len(speeds) - 1):
-        if reals[k] < 0 <= reals[k + 1]:
-            start = branch[k]            # follow the stationary branch from the last stable speed (continuation)
-
-            known = {speeds[k]: reals[k], speeds[k + 1]: 1.0 if not np.isfinite(reals[k + 1]) else reals[k + 1]}
-
-            def real_part(v):
-                if v in known:           # the bracket's ends are the sweep's own results
-                    return known[v]
-                m_, ok, _ = _analyse(model, v, gains, options, fixed_gains, start)
-                return least_damped_mode(m_)["real"] if (ok and m_ is not None) else 1.0
-
-            crit = float(brentq(real_part, speeds[k], speeds[k + 1], xtol=0.05))   # the SL fold is not sharper
+    for (v0, r0), (v1, r1) in zip(pts, pts[1:]):
+        if r0.status == SLStatus.STABLE and r1.status != SLStatus.STABLE:
+            crit = {"speed_mph": v1, "kind": "grid", "mode": None, "frequency_hz": None,
+                    "note": "the iteration schemes give the first speed of the grid without a stable solution"}
             break
-    inputs = {"model": model.name, "gains": gains} | {k: v for k, v in options.items() if k != "parameters"}
-    return StabilitySweep(inputs, speeds, rows, crit, changes, eigs, shapes)
+    eig = [np.asarray(r.eigenvalues) if r.converged else None for _, r in pts]
+    shapes = [r.least_damped.get("mode_shape") if r.converged else None for _, r in pts]
+    del names
+    return StabilitySweep(inputs, speeds, status, ld, {}, rms, None if crit is None else crit["speed_mph"], crit,
+                          [], {}, [], eig, shapes)
+
+
+def _empty_ld():
+    return {"real": None, "imag": None, "damping_ratio": None, "frequency_hz": None, "mode": None}
+
+
+def _analyse_branch(sl0, br, speeds, inputs, xtol_mph) -> StabilitySweep:
+    pts = br.points
+    names = sl0.coordinate_names
+    mass = sl0.equivalent_modes(sl0.gains(sl0.initial_sigma()))["mass"]
+    if not pts:
+        status = [str(br.status_at(v)) for v in speeds]
+        ld = [_empty_ld() | {"status": s} for s in status]
+        return StabilitySweep(inputs | {"message": br.message}, speeds, status, ld, {},
+                              {z: [None] * len(speeds) for z in sl0.z_names}, None, None, [], {}, [],
+                              [None] * len(speeds), [None] * len(speeds))
+    eigs = [p.eigenvalues for p in pts]
+    shapes = [p.shapes for p in pts]
+    order = track_modes(eigs, shapes)
+    labels = label_tracked_modes(eigs, shapes, order, names, mass)
+    lam = np.array([eigs[k][order[k]] for k in range(len(pts))])              # (points, tracked modes)
+    oscill = [i for i in range(lam.shape[1]) if np.mean(lam[:, i].imag > 0) > 0.5]
+    # the requested speeds' first passages among the points
+    at = {}
+    for k, p in enumerate(pts):
+        if p.kind == "speed" and p.speed_mph not in at:
+            at[p.speed_mph] = k
+    if br.solutions.get(speeds[0]) is not None and speeds[0] == pts[0].speed_mph:
+        at.setdefault(speeds[0], 0)
+    status, ld, eig_out, shape_out = [], [], [], []
+    rms = {z: [] for z in sl0.z_names}
+    mode_tab = {labels[i]: {"real": [], "frequency_hz": [], "damping_ratio": []} for i in oscill}
+    least_ids = []
+    for v in speeds:
+        k = at.get(v)
+        s = br.status_at(v) if k is not None else br._missing_status()
+        status.append(str(s))
+        if k is None:
+            ld.append(_empty_ld() | {"status": str(s)})
+            eig_out.append(None)
+            shape_out.append(None)
+            least_ids.append(None)
+            for z in rms:
+                rms[z].append(None)
+            for i in oscill:
+                for key in mode_tab[labels[i]]:
+                    mode_tab[labels[i]][key].append(None)
+            continue
+        p = pts[k]
+        fp = br.solutions[v]
+        for z, val in zip(sl0.z_names, fp.sigma):
+            rms[z].append(float(val))
+        m = {"eigenvalues": p.eigenvalues, "shapes": p.shapes, "names": names}
+        d = least_damped_mode(m)
+        idx = int(np.argmin(np.abs(p.eigenvalues[order[k]] - complex(d["real"], d["imag"]))))
+        least_ids.append(idx)
+        ld.append({key: d[key] for key in ("real", "imag", "damping_ratio", "frequency_hz")} |
+                  {"mode": labels[idx], "status": str(s)})
+        eig_out.append(np.asarray(p.eigenvalues))
+        shape_out.append(d["mode_shape"])
+        for i in oscill:
+            e = lam[k, i]
+            mode_tab[labels[i]]["real"].append(float(e.real))
+            mode_tab[labels[i]]["frequency_hz"].append(float(abs(e.imag) / (2 * np.pi)))
+            mode_tab[labels[i]]["damping_ratio"].append(float(-e.real / abs(e)))
+    changes = [v for v, a, b in zip(speeds[1:], least_ids, least_ids[1:]) if a is not None and b is not None
+               and a != b]
+    crit = _critical(br, pts, lam, order, labels, xtol_mph)
+    branch = {"speed_mph": [p.speed_mph for p in pts], "kind": [p.kind for p in pts],
+              "stable": [p.stable for p in pts], "tangent_speed": [p.tangent_speed for p in pts],
+              "arclength": [p.arclength for p in pts],
+              "rms": {z: [float(p.sigma[j]) for p in pts] for j, z in enumerate(sl0.z_names)},
+              "modes": {labels[i]: {"real": lam[:, i].real.tolist(),
+                                    "frequency_hz": (np.abs(lam[:, i].imag) / (2 * np.pi)).tolist()}
+                        for i in oscill},
+              "end": str(br.end), "message": br.message, "jumps": br.jumps,
+              "hysteresis": {"speed_mph": [p.speed_mph for p in br.hysteresis],
+                             "stable": [p.stable for p in br.hysteresis],
+                             "rms": {z: [float(p.sigma[j]) for p in br.hysteresis]
+                                     for j, z in enumerate(sl0.z_names)}}}
+    folds = [{"speed_mph": f.speed_mph, "turns": f.turns, "stable": f.stable} for f in br.folds]
+    return StabilitySweep(inputs, speeds, status, ld, mode_tab, rms,
+                          None if crit is None else crit["speed_mph"], crit, folds, branch, changes, eig_out,
+                          shape_out)
+
+
+def _critical(br, pts, lam, order, labels, xtol_mph):
+    """The first loss of stability along the first-passage path (see the module docstring)."""
+    record = -np.inf
+    folds_before = []
+    for k in range(len(pts) - 1):
+        a, b = pts[k], pts[k + 1]
+        record = max(record, a.speed_mph)
+        if a.kind == "jump" or b.kind == "jump":
+            continue
+        if a.speed_mph >= record and b.speed_mph > a.speed_mph:
+            # on the path: every tracked mode's real part from a to b
+            ups = [i for i in range(lam.shape[1]) if lam[k, i].real < 0 <= lam[k + 1, i].real]
+            if ups and a.stable:
+                return _crossing(br, k, ups, lam, order, labels, folds_before, xtol_mph)
+        if b.kind == "fold" and a.speed_mph >= record and a.tangent_speed > 0:
+            folds_before.append(b.speed_mph)
+            if not b.stable:
+                continue
+            land = _landing(br, pts, k + 1, b.speed_mph, order, labels)
+            if land is not None and not land["stable"]:
+                b = br.refine_fold(k + 1)                      # the critical fold, located precisely
+                land = _landing(br, pts, k + 1, b.speed_mph, order, labels) or land
+                low = min(p.speed_mph for p in pts[k + 1:land["index"] + 1])
+                return {"speed_mph": float(b.speed_mph), "kind": "fold", "mode": land["mode"],
+                        "frequency_hz": land["frequency_hz"], "folds_before_mph": folds_before[:-1],
+                        "jump_to": {key: land[key] for key in ("speed_mph", "status", "mode", "real")},
+                        "hysteresis_mph": [float(low), float(b.speed_mph)],
+                        "damping_ratio_before": float(least_damped_mode({"eigenvalues": b.eigenvalues,
+                                                                          "shapes": b.shapes,
+                                                                          "names": []})["damping_ratio"])}
+    # the jump of a branch that left the range
+    for j in br.jumps:
+        if j["status"] == str(SLStatus.UNSTABLE):
+            return {"speed_mph": float(j["from_mph"]), "kind": "fold", "mode": None, "frequency_hz": None,
+                    "folds_before_mph": folds_before, "jump_to": {"speed_mph": j["to_mph"], "status": j["status"]},
+                    "hysteresis_mph": [min((p.speed_mph for p in br.hysteresis), default=j["from_mph"]),
+                                       float(j["from_mph"])]}
+    return None
+
+
+def _landing(br, pts, kf, v_fold, order, labels):
+    """Where the branch, after the fold at point kf, comes back up through the fold's speed: the solution the
+    vehicle jumps to, solved at the fold's speed on that part of the branch, with its most unstable mode named as
+    the tracked mode nearest in shape."""
+    fol = br._follower
+    for j in range(kf, len(pts) - 1):
+        a, b = pts[j], pts[j + 1]
+        if a.speed_mph < v_fold <= b.speed_mph and a.kind != "jump":
+            w = (v_fold - a.speed_mph) / (b.speed_mph - a.speed_mph)
+            x = (1 - w) * np.log(a.sigma) + w * np.log(b.sigma)
+            fp = fol.solve_at(v_fold, np.exp(x))
+            if not fp.converged:
+                return None
+            sl = fol.at(v_fold)
+            m = sl.equivalent_modes(sl.gains(fp.sigma))
+            lam = m["eigenvalues"]
+            top = int(np.argmax(lam.real))
+            macs = [mac(m["shapes"][:, top], a.shapes[:, i]) - abs(lam[top] - a.eigenvalues[i]) /
+                    (abs(lam[top]) + abs(a.eigenvalues[i]) + 1e-12) for i in range(a.shapes.shape[1])]
+            tracked = int(np.flatnonzero(order[j] == int(np.argmax(macs)))[0])
+            return {"index": j + 1, "speed_mph": float(v_fold), "stable": bool(lam.real.max() < 0),
+                    "status": str(SLStatus.STABLE if lam.real.max() < 0 else SLStatus.UNSTABLE),
+                    "real": float(lam[top].real), "frequency_hz": float(abs(lam[top].imag) / (2 * np.pi)),
+                    "mode": labels[tracked]}
+    return None
+
+
+def _crossing(br, k, ups, lam, order, labels, folds_before, xtol_mph):
+    """Root of the crossing mode's real part between branch points k and k+1 (Brent on the arclength)."""
+    a, b = br.points[k], br.points[k + 1]
+    ds = b.arclength - a.arclength
+    best = None
+    for i in ups:
+        ref = a.shapes[:, order[k, i]]
+        ref_lam = lam[k, i]
+
+        def real_part(s, ref=ref, ref_lam=ref_lam):
+            if s <= 0:
+                return float(ref_lam.real)
+            if s >= ds:
+                return float(lam[k + 1, i].real)
+            q = br.point_between(k, s)
+            score = [mac(ref, q.shapes[:, j]) - abs(q.eigenvalues[j] - ref_lam) / (abs(ref_lam) + 1e-9)
+                     for j in range(q.shapes.shape[1])]
+            return float(q.eigenvalues[int(np.argmax(score))].real)
+
+        # the speed runs monotonically from a to b, so an arclength tolerance from the speed's
+        xtol = xtol_mph / max((b.speed_mph - a.speed_mph) / ds, 1e-12)
+        s_star = brentq(real_part, 0.0, ds, xtol=min(xtol, ds * 1e-3))
+        q = br.point_between(k, s_star) if 0 < s_star < ds else (a if s_star <= 0 else b)
+        if best is None or q.speed_mph < best[0].speed_mph:
+            best = (q, i)
+    q, i = best
+    j = int(np.argmin(np.abs(q.eigenvalues - complex(0.0, abs(lam[k, i].imag)))))
+    return {"speed_mph": float(q.speed_mph), "kind": "crossing", "mode": labels[i],
+            "frequency_hz": float(abs(q.eigenvalues[j].imag) / (2 * np.pi)), "folds_before_mph": folds_before,
+            "jump_to": None, "hysteresis_mph": None,
+            "damping_ratio_before": float(-lam[k, i].real / abs(lam[k, i]))}
+

@@ -14,11 +14,27 @@ from importlib import resources
 
 import numpy as np
 
-__all__ = ["GeometryGainTable", "geometry_gains", "PROFILES", "GAIN_COLUMNS"]
+__all__ = ["GeometryGainTable", "geometry_gains", "OutOfTableError", "PROFILES", "GAIN_COLUMNS"]
 
 PROFILES = ("heumann", "new_aar")
 #: the table columns, in the order of the generated models' per-wheelset gains
 GAIN_COLUMNS = ("lambda", "k_phi", "k_g", "k_delta1", "k_delta2")
+
+
+class OutOfTableError(ValueError):
+    """An rms value outside the range of a gain table: the equivalent gain is not known there (nothing is clamped).
+
+    Attributes
+    ----------
+    value : float
+        The rms value asked for.
+    low, high : float
+        The table's range.
+    """
+
+    def __init__(self, message: str, value: float, low: float, high: float):
+        super().__init__(message)
+        self.value, self.low, self.high = float(value), float(low), float(high)
 
 
 @dataclass(frozen=True)
@@ -45,10 +61,12 @@ class GeometryGainTable:
         lo, hi = self.sigma[0], self.sigma[-1]
         if np.any(~np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
             bad = s[(~np.isfinite(s)) | (s < lo) | (s > hi)].ravel()[0]
-            raise ValueError(f"rms excursion {bad:.4g} in is outside the {self.profile}/{self.pdf} gain table "
-                             f"({lo:g} to {hi:g} in): the wheelset runs beyond the tabulated flange range "
-                             "(the equivalent system is hunting or the input is too rough)")
-        return np.stack([np.interp(s, self.sigma, self.gains[:, k]) for k in range(len(GAIN_COLUMNS))], axis=-1)
+            raise OutOfTableError(f"rms excursion {bad:.4g} in is outside the {self.profile}/{self.pdf} gain table "
+                                  f"({lo:g} to {hi:g} in): the wheelset runs beyond the tabulated flange range "
+                                  "(the equivalent system is hunting or the input is too rough)", bad, lo, hi)
+        k = np.clip(np.searchsorted(self.sigma, s, side="right") - 1, 0, len(self.sigma) - 2)
+        w = ((s - self.sigma[k]) / (self.sigma[k + 1] - self.sigma[k]))[..., None]
+        return self.gains[k] * (1.0 - w) + self.gains[k + 1] * w          # all columns at once, linear in sigma
 
 
 @lru_cache(maxsize=None)

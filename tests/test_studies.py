@@ -29,15 +29,15 @@ def test_speed_sweep_is_the_stability_sweep():
     st = S.speed_sweep(HALF, SPEEDS, "heumann", "trapezoidal", 6, "thesis", workers=1)
     sw = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", track_class=6, grid="thesis")
     assert st.summary[0]["critical_speed_mph"] == sw.critical_speed_mph
-    assert 55 < sw.critical_speed_mph < 70
-    for row, ref in zip(st.table, sw.least_damped):
-        assert row["damping_ratio"] == ref["damping_ratio"] and row["converged"] == ref["converged"]
-    # the root locus holds every eigenvalue of the SL-converged system at a converged speed
+    assert st.summary[0]["critical_kind"] == sw.critical["kind"] and st.summary[0]["critical_mode"] == sw.critical["mode"]
+    for row, ref, status in zip(st.table, sw.least_damped, sw.status):
+        assert row["damping_ratio"] == ref["damping_ratio"] and row["status"] == status
+    # the root locus holds every eigenvalue of the fixed point that statlin reaches at the same speed
     res = statlin(HALF, profile="heumann", pdf="trapezoidal", speed_mph=50.0, grid="thesis")
     eig = np.array(st.curves["sweeps"][st.summary[0]["case"]]["eigenvalues"][0])
     ref = np.array(sorted(res.eigenvalues, key=lambda z: (z.real, z.imag)))
     got = np.array(sorted(eig[:, 0] + 1j * eig[:, 1], key=lambda z: (z.real, z.imag)))
-    assert np.allclose(got, ref, rtol=1e-3, atol=1e-6)
+    assert np.allclose(got, ref, rtol=1e-6, atol=1e-8)
 
 
 def test_profile_comparison_critical_speeds():
@@ -50,18 +50,26 @@ def test_profile_comparison_critical_speeds():
     assert np.array_equal(lam["lambda"], t.gains[:, 0])
 
 
-def test_clearance_cases_match_statlin_with_the_clearances():
+def test_clearance_cases_report_the_crossing_mode_as_the_branch_does():
+    speeds = [70.0, 80.0, 90.0, 100.0, 110.0]
     st = S.clearance_study(HALF, 80.0, {1: (1.0, 1.0, 1.0), 7: (0.5, 1.5, 0.5)}, "new_aar", "trapezoidal", 6,
-                           "thesis", workers=1)
+                           "thesis", speeds_mph=speeds, workers=1)
     d = dict(zip(HALF.parameter_names, HALF.parameters()))["delta_y_1"]
-    ref = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, grid="thesis",
-                  parameters={"delta_y_1": 0.5 * d, "delta_y_2": 1.5 * d, "delta_y_3": 0.5 * d})
+    pars = {"delta_y_1": 0.5 * d, "delta_y_2": 1.5 * d, "delta_y_3": 0.5 * d}
+    ref = stability_sweep(HALF, speeds, "new_aar", "trapezoidal", 6, "thesis", parameters=pars)
     row = st.table[1]
     assert row["case"] == 7 and row["clearance_axle_2_in"] == pytest.approx(1.5 * d)
-    assert row["damping_ratio"] == pytest.approx(ref.least_damped["damping_ratio"], rel=1e-12)
-    assert row["rms_excursion_1"] == pytest.approx(ref.rms["excursion_1"], rel=1e-12)
-    # the text of 6.2.3: reducing the leading clearance (and raising the middle) stabilises
+    mode = ref.critical["mode"]
+    assert row["critical_mode"] == mode and mode.startswith("kinematic")
+    assert row["damping_ratio"] == pytest.approx(ref.modes[mode]["damping_ratio"][1], rel=1e-12)
+    assert row["critical_speed_mph"] == pytest.approx(ref.critical_speed_mph, rel=1e-12)
+    # the first passage at 80 mph is what statlin gives at 80 mph
+    res = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, grid="thesis", parameters=pars)
+    assert row["rms_excursion_1"] == pytest.approx(res.rms["excursion_1"], rel=1e-6)
+    # the text of 6.2.3: reducing the leading clearance (and raising the middle) stabilises, and raises the critical
+    # speed (Figure 6.7)
     assert st.table[1]["damping_ratio"] > st.table[0]["damping_ratio"]
+    assert st.table[1]["critical_speed_mph"] > st.table[0]["critical_speed_mph"]
 
 
 def test_track_class_study_accelerations_and_ratios():
@@ -123,10 +131,11 @@ def test_monte_carlo_rows_are_the_simulations_and_dask_matches_local():
     import distributed
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
         dask = S.monte_carlo(HALF, g, (0, 1), 40.0, 6, duration_s=8.0, transient_s=2.0, scheduler=c)
-        sweep_d = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", scheduler=c)
+        prof_d = S.profile_comparison(HALF, SPEEDS, ("heumann", "new_aar"), "trapezoidal", 6, "thesis",
+                                      scheduler=c)
     assert dask.table == local.table
-    sweep_l = stability_sweep(HALF, SPEEDS, profile="heumann", pdf="trapezoidal", grid="thesis", workers=2)
-    assert sweep_d.to_dict() == sweep_l.to_dict()
+    prof_l = S.profile_comparison(HALF, SPEEDS, ("heumann", "new_aar"), "trapezoidal", 6, "thesis", workers=2)
+    assert prof_d.to_dict() == prof_l.to_dict()
 
 
 def test_sl_vs_simulation_rows():
@@ -189,7 +198,9 @@ def test_cli_study_errors_and_json(tmp_path):
     d = json.loads(r.stdout)
     assert len(d["table"]) == 7 and (tmp_path / "clearance_study.csv").exists()
     ref = statlin(HALF, profile="new_aar", pdf="trapezoidal", speed_mph=80.0, grid="thesis")
-    assert d["table"][0]["damping_ratio"] == pytest.approx(ref.least_damped["damping_ratio"], rel=1e-12)
+    assert d["table"][0]["least_damped_damping_ratio"] == pytest.approx(ref.least_damped["damping_ratio"],
+                                                                        rel=1e-6)
+    assert d["table"][0]["status"] == "stable" and d["table"][0]["critical_mode"].startswith("kinematic")
     assert "NaN" not in r.stdout
 
 

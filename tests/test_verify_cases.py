@@ -60,5 +60,7 @@ def test_clearance_spring(rows):
 def test_bench_reports_every_key_with_its_baseline(capsys):
     assert main(["bench", "--json", "--quick"]) == 0
     out = json.loads(capsys.readouterr().out)
-    for key in ("statlin_half_s", "statlin_full_s", "stability_sweep_21_s", "simulate_half_100s_s"):
+    from railgen.bench import BENCH_KEYS
+    assert "critical_speed_continuation_s" in BENCH_KEYS
+    for key in BENCH_KEYS:
         assert out[key] > 0 and out[f"baseline_{key}"] > 0
