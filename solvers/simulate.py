@@ -16,7 +16,7 @@ import numpy as np
 
 from .track import MPH, axle_inputs, synthesize_alignment, track_class
 
-__all__ = ["Simulation", "simulate", "linear_geometry_table", "geometry_from_spec"]
+__all__ = ["Simulation", "simulate", "simulate_varying_speed", "linear_geometry_table", "geometry_from_spec"]
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,9 @@ class Simulation:
     state_names : list of str
     stuck_fraction : float
         Share of the steps in which a centreplate was stuck (averaged over the bolsters).
+    speeds_mph : numpy.ndarray or None
+        The speed at each saved sample [mph] of a run at a varying speed (:func:`simulate_varying_speed`); None
+        for a run at one speed (``inputs["speed_mph"]``).
     """
 
     inputs: dict
@@ -43,9 +46,10 @@ class Simulation:
     z: dict = field(repr=False)
     state_names: list = field(default_factory=list)
     stuck_fraction: float = 0.0
+    speeds_mph: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z")}
+        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z", "speeds_mph")}
         return d
 
 
@@ -191,6 +195,59 @@ def _step_function(model, p, V, table, dt, flange):
     return ca.Function("rk4_step", [x, U, Vs], [x_next, ca.sum1(stuck)], ["x", "u", "V"], ["x_next", "stuck"])
 
 
+def _compiled_step(model, p, V, geometry, dt, flange_clearance):
+    """The RK4 step of :func:`_step_function` as ``rk4_step(x, u_flat, V) -> (x_next, stuck)`` compiled to C (cached
+    by this case's numbers and the step's code; the speed is an input, so one library serves every speed)."""
+    import casadi as ca
+    step = _step_function(model, p, V, geometry, dt, flange_clearance)
+    m = len(model.manifest["inputs"]) // 2
+    x_sym = ca.MX.sym("x", step.size1_in(0))
+    u_flat = ca.MX.sym("uf", 2 * m * 5)
+    v_sym = ca.MX.sym("V")
+    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
+    flat = ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
+    # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
+    from railgen.models import compile_function
+    return compile_function(flat, _step_key(model, p, geometry, dt, flange_clearance))
+
+
+def _step_key(model, p, geometry, dt, flange_clearance) -> str:
+    """The cache key of a compiled step: this case's numbers (not the speed: an input of the step), the model's rhs
+    and the step's own code (a changed step never reuses a library built from an older one)."""
+    import hashlib
+    import inspect
+    code = (inspect.getsource(_step_function) + inspect.getsource(_indices)
+            + model.manifest["functions"]["rhs"]["sha256"]).encode()
+    case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance],
+                                          np.asarray(geometry, float).ravel()]).tobytes() + code
+                          ).hexdigest()[:16]
+    return f"{model.name}-{model.manifest['key'][:12]}-step-{case}"
+
+
+def _run_steps(flat, x_init, Ustack, speeds_in_s):
+    """Run the compiled step over ``len(speeds_in_s)`` steps: states after each step and the stuck counts.
+
+    ``Ustack`` holds the five input samples of every step (rows), ``speeds_in_s`` the speed of every step [in/s].
+    Chunks of steps: one mapaccum Function built once and called per chunk (not per step).
+    """
+    n_steps = len(speeds_in_s)
+    chunk = min(n_steps, 2000)
+    run = flat.mapaccum("simulate", chunk, 1, {})
+    X, S = np.zeros((len(x_init), n_steps)), np.zeros(n_steps)
+    xk = x_init
+    for k0 in range(0, n_steps, chunk):
+        k1 = min(k0 + chunk, n_steps)
+        Uc = Ustack[:, k0:k1]
+        Vc = np.asarray(speeds_in_s[k0:k1], float)
+        if k1 - k0 < chunk:
+            Uc = np.hstack([Uc, np.repeat(Uc[:, -1:], chunk - (k1 - k0), axis=1)])
+            Vc = np.concatenate([Vc, np.repeat(Vc[-1:], chunk - (k1 - k0))])
+        Xc, Sc = run(xk, Uc, Vc.reshape(1, chunk))
+        X[:, k0:k1], S[k0:k1] = np.array(Xc)[:, :k1 - k0], np.array(Sc).ravel()[:k1 - k0]
+        xk = X[:, k1 - 1]
+    return X, S
+
+
 def _cvodes_function(model, p, V, table, h, m):
     """One output interval of length h by CVODES (adaptive BDF with the CasADi Jacobian), the alignment linear in
     time inside the interval."""
@@ -238,7 +295,6 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     ValueError
         When the integration diverges, or an excursion leaves the geometry table.
     """
-    import casadi as ca
     if not speed_mph > 0 or not duration_s > 0 or not dt > 0:
         raise ValueError("speed, duration and step must be positive")
     geometry = np.asarray(geometry, dtype=float)
@@ -268,37 +324,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         Ustack[2 * m * j:2 * m * (j + 1)] = Uall[:, j:j + 4 * n_steps:4]
     x_init = np.zeros(2 * len(model.coordinates)) if x0 is None else np.asarray(x0, float)
     if method == "rk4":
-        step = _step_function(model, p, V, geometry, dt, flange_clearance)
-        x_sym = ca.MX.sym("x", step.size1_in(0))
-        u_flat = ca.MX.sym("uf", 2 * m * 5)
-        v_sym = ca.MX.sym("V")
-        xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
-        flat = ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
-        # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
-        import hashlib
-        from railgen.models import compile_function
-        import inspect
-        # the key: this case's numbers (not the speed: an input of the step), the model's rhs and the step's own
-        # code (a changed step never reuses a library built from an older one)
-        code = (inspect.getsource(_step_function) + inspect.getsource(_indices)
-                + model.manifest["functions"]["rhs"]["sha256"]).encode()
-        case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance],
-                                              np.asarray(geometry, float).ravel()]).tobytes() + code
-                              ).hexdigest()[:16]
-        flat = compile_function(flat, f"{model.name}-{model.manifest['key'][:12]}-step-{case}")
-        # chunks of steps: one mapaccum Function built once and called per chunk (not per step)
-        chunk = min(n_steps, 2000)
-        run = flat.mapaccum("simulate", chunk, 1, {})
-        X, S = np.zeros((len(x_init), n_steps)), np.zeros(n_steps)
-        xk = x_init
-        for k0 in range(0, n_steps, chunk):
-            k1 = min(k0 + chunk, n_steps)
-            Uc = Ustack[:, k0:k1]
-            if k1 - k0 < chunk:
-                Uc = np.hstack([Uc, np.repeat(Uc[:, -1:], chunk - (k1 - k0), axis=1)])
-            Xc, Sc = run(xk, Uc, np.full((1, chunk), V))
-            X[:, k0:k1], S[k0:k1] = np.array(Xc)[:, :k1 - k0], np.array(Sc).ravel()[:k1 - k0]
-            xk = X[:, k1 - 1]
+        flat = _compiled_step(model, p, V, geometry, dt, flange_clearance)
+        X, S = _run_steps(flat, x_init, Ustack, np.full(n_steps, V))
     elif method == "cvodes":
         if any(i["kind"] == "coulomb" for i in model.manifest["nonlinear_elements"].values()):
             raise ValueError("method 'cvodes' needs a model without Coulomb friction (the ideal friction's jump "
@@ -334,6 +361,93 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
               "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method}
     n_bolsters = max(1, sum(1 for i in model.manifest["nonlinear_elements"].values() if i["kind"] == "coulomb"))
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(np.array(S))) / n_bolsters)
+
+
+def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, dt: float = 0.002, x0=None,
+                           save_every: int = 1, parameters=None, flange_clearance: float = 0.35) -> Simulation:
+    """Simulate the nonlinear model on a perfect track at a speed that varies with time (the ramping method).
+
+    The same compiled RK4 step as :func:`simulate` (the speed is one of its inputs, so one compiled library serves
+    every speed): step k, from t_k = k dt to t_k + dt, runs at the speed of its midpoint t_k + dt/2.  There is no
+    track input: the response to the initial state ``x0`` (a hunting state, or a disturbance), as the ramping method
+    uses it.  At a constant speed the result equals :func:`simulate` with ``track=None``.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : numpy.ndarray
+        Wheel/rail table on the model's excursion grid.
+    speed_mph : callable or array_like
+        ``speed_mph(t)`` [mph] of an array of times [s], or the speeds of the steps' midpoints (``n_steps`` values,
+        ``n_steps = round(duration_s / dt)``).  Every speed must be positive.
+    duration_s, dt : float
+        Simulated time and RK4 step [s] (halved while a wheelset is beyond ``flange_clearance`` [in]).
+    x0 : array_like, optional
+        Initial state (default: at rest).
+    save_every : int
+        Keep every n-th step.
+    parameters : dict, optional
+        Overrides of the model parameters.
+
+    Returns
+    -------
+    Simulation
+        With ``speeds_mph`` the speed at each saved sample (the speed of the step that starts there; the last
+        sample repeats the last step's speed).
+
+    Raises
+    ------
+    ValueError
+        When a speed is not positive, the speed array has the wrong length, the integration diverges or an
+        excursion leaves the geometry table.
+    """
+    if not duration_s > 0 or not dt > 0:
+        raise ValueError("duration_s and dt must be positive")
+    if int(save_every) < 1:
+        raise ValueError(f"save_every must be a positive integer, got {save_every}")
+    geometry = np.asarray(geometry, dtype=float)
+    grid = model.geometry_grid()
+    if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
+        raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
+                         f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
+                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
+    n_steps = int(round(duration_s / dt))
+    t = np.arange(n_steps + 1) * dt
+    mid = t[:-1] + dt / 2
+    v_steps = np.asarray(speed_mph(mid) if callable(speed_mph) else speed_mph, dtype=float).ravel()
+    if v_steps.shape != (n_steps,):
+        raise ValueError(f"speed_mph must give one speed per step ({n_steps} for {duration_s} s at dt {dt} s), "
+                         f"got {v_steps.size}")
+    if not np.all(np.isfinite(v_steps)) or np.any(v_steps <= 0):
+        raise ValueError("speed_mph must be positive and finite at every step")
+    p = model.parameters(**(parameters or {}))
+    m = len(model.manifest["inputs"]) // 2
+    x_init = np.zeros(2 * len(model.coordinates)) if x0 is None else np.asarray(x0, float)
+    if x_init.shape != (2 * len(model.coordinates),):
+        raise ValueError(f"x0 must hold the model's {2 * len(model.coordinates)} states, got {x_init.shape}")
+    flat = _compiled_step(model, p, float(v_steps[0]) * MPH, geometry, dt, flange_clearance)
+    X, S = _run_steps(flat, x_init, np.zeros((2 * m * 5, n_steps)), v_steps * MPH)
+    X = np.hstack([x_init[:, None], X])
+    blown = ~np.isfinite(X) | (np.abs(X) > 1e6)
+    if np.any(blown):
+        bad = int(np.argmax(np.any(blown, axis=0)))
+        raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s ({v_steps[min(bad, n_steps - 1)]:.2f} "
+                         f"mph, step {dt} s): reduce dt or check the model and geometry")
+    lateral = [model.states.index(f"y_w{i}") for i in range(1, m + 1)]
+    if np.max(np.abs(X[lateral, :])) > max(abs(grid[0]), abs(grid[-1])):
+        raise ValueError(f"an excursion of {np.max(np.abs(X[lateral, :])):.3f} in left the geometry table "
+                         f"({grid[0]:g} to {grid[-1]:g} in)")
+    keep = slice(0, n_steps + 1, int(save_every))
+    Zx, _ = (v.full() for v in model.z_maps()(p))       # no track input: z = Zx x
+    Z = Zx @ X
+    z = {name: Z[k, keep] for k, name in enumerate(model.nonlinearity_inputs)}
+    inputs = {"model": model.name, "speed_mph": "varying", "speed_range_mph": [float(v_steps.min()),
+                                                                                float(v_steps.max())],
+              "track_class": None, "duration_s": duration_s, "dt": dt, "flange_clearance": flange_clearance,
+              "method": "rk4"}
+    n_bolsters = max(1, sum(1 for i in model.manifest["nonlinear_elements"].values() if i["kind"] == "coulomb"))
+    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, float(np.mean(S)) / n_bolsters,
+                      np.append(v_steps, v_steps[-1])[keep])
 
 
 def _profile_pair(model, spec: str):
