@@ -10,8 +10,11 @@ commands never pay for sympy:
 * :data:`CREEP_LAWS`, :func:`saturated_forces_numeric` -- the creep laws of A.8 and A.9;
 * :func:`load_model` -- a generated CasADi model (refusing a stale one);
 * :func:`statlin`, :func:`stability_sweep`, :func:`least_damped_mode` -- statistical linearization (Chapter 4)
-  and eigen-stability;
+  and eigen-stability; :class:`SLStatus`, :func:`solve_fixed_point`, :func:`follow_branch` (the SL condition as a
+  system of equations and its branch in speed), :func:`track_modes`, :func:`name_mode`;
 * :func:`simulate`, :func:`trace_statistics` -- the time-domain simulation (Chapter 3) and its statistics;
+* :func:`ramp_bifurcation`, :func:`hunting_speed`, :func:`judge_motion` -- the nonlinear critical speed from the
+  simulation (ramping method, disturbed runs); :func:`shoot`, :func:`orbit_branch` -- periodic orbits by shooting;
 * :func:`read_profile`, :func:`contact_geometry`, :func:`geometry_table`, :func:`conicity_report` -- wheel/rail
   contact geometry from profile curves and the EN 15302 equivalent conicity;
 * the studies of Chapter 6 (:func:`speed_sweep`, :func:`profile_comparison`, ...), :func:`run_cases` (local or Dask
@@ -44,7 +47,13 @@ _EXPORTS = {
     "register_density": "railgen.solvers.describing",
     "stability_sweep": "railgen.solvers.sweep",
     "StabilitySweep": "railgen.solvers.sweep",
+    "SLStatus": "railgen.solvers.fixed_point",
+    "solve_fixed_point": "railgen.solvers.fixed_point",
+    "follow_branch": "railgen.solvers.continuation",
+    "Branch": "railgen.solvers.continuation",
     "least_damped_mode": "railgen.solvers.stability",
+    "track_modes": "railgen.solvers.stability",
+    "name_mode": "railgen.solvers.stability",
     # time simulation
     "simulate": "railgen.solvers.simulate",
     "Simulation": "railgen.solvers.simulate",
@@ -72,6 +81,13 @@ _EXPORTS = {
     "sl_vs_simulation": "railgen.solvers.studies",
     "hunting_study": "railgen.solvers.studies",
     "hunting_speed": "railgen.solvers.hunting",
+    "ramp_bifurcation": "railgen.solvers.hunting",
+    "BifurcationDiagram": "railgen.solvers.hunting",
+    "judge_motion": "railgen.solvers.hunting",
+    "MotionVerdict": "railgen.solvers.hunting",
+    "simulate_varying_speed": "railgen.solvers.simulate",
+    "shoot": "railgen.solvers.periodic",
+    "orbit_branch": "railgen.solvers.periodic",
     "run_cases": "railgen.solvers.parallel",
     "reproduce": "railgen.report",
 }

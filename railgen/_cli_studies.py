@@ -16,7 +16,7 @@ STUDY_HELP = {
     "half-vs-full": "half against full carbody at one speed, as Table 6.1",
     "levels": "the same case at several derivation levels and creep laws",
     "monte-carlo": "simulations on several track realizations and their spread",
-    "hunting": "the nonlinear critical speed by disturbed runs on a perfect track (any level)",
+    "hunting": "the nonlinear critical speed from the simulation: ramping method, bifurcation diagram (any level)",
     "sl-vs-simulation": "SL (Gaussian, trapezoidal) next to the time simulation (Chapter 5)",
 }
 
@@ -81,7 +81,8 @@ def _run_study(args):
     geometry, label = _geometry(model, args.geometry or args.profile)
     seeds = [int(s) for s in _floats(args.seeds, "--seeds")]
     if name == "hunting":
-        return S.hunting_study(model, geometry, speeds, args.initial_excursion, args.duration or 10.0,
+        return S.hunting_study(model, geometry, speeds, args.initial_excursion, args.method, args.rate,
+                               args.settle, not args.no_refine, args.floor, args.tolerance, args.duration or 30.0,
                                profile_label=label, **par)
     if name == "monte-carlo":
         return S.monte_carlo(model, geometry, seeds, args.speed_mph or 40.0, args.track_class, args.duration or 60.0,
@@ -183,9 +184,17 @@ def add_parsers(sub) -> None:
     s.add_argument("--geometry", help="wheel/rail table for simulations: a profile name, conical:, linear: or CSV")
     s.add_argument("--seeds", default="0", help="track realizations (monte-carlo, sl-vs-simulation)")
     s.add_argument("--duration", type=float, help="simulated seconds per run (default: 60 monte-carlo and "
-                   "sl-vs-simulation, 30 levels, 10 hunting)")
+                   "sl-vs-simulation, 30 levels, 30 hunting --method disturbed)")
     s.add_argument("--seed", type=int, default=0, help="the realization of the levels study")
     s.add_argument("--initial-excursion", type=float, default=0.2, help="disturbance of the hunting study [in]")
+    s.add_argument("--method", default="ramp", choices=("ramp", "disturbed"),
+                   help="hunting study: the ramping method (default; from the highest speed down) or disturbed runs")
+    s.add_argument("--rate", type=float, default=0.05, help="hunting ramp: deceleration [mph/s] (default 0.05)")
+    s.add_argument("--settle", type=float, default=30.0, help="hunting ramp: seconds at the start speed (default 30)")
+    s.add_argument("--no-refine", action="store_true", help="hunting ramp: no constant-speed refinement")
+    s.add_argument("--floor", type=float, default=1e-4, help="hunting ramp: amplitudes below it are rest [in]")
+    s.add_argument("--tolerance", type=float, default=0.005,
+                   help="hunting ramp: trend per cycle below -tolerance is a decay (default 0.005)")
     s.add_argument("--levels", default="general,linear_creep,thesis,small_angle")
     s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
     s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")

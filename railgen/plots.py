@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_study", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
+__all__ = ["plot_study", "save_figure", "plot_statlin_psd", "plot_tracked_modes", "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
            "plot_psd_comparison", "plot_pdf_comparison", "plot_acceleration_psd", "plot_effective_conicity",
-           "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo", "plot_hunting"]
+           "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo"]
 
 
 def _plt():
@@ -33,13 +33,123 @@ def _save(fig, folder, stem) -> list:
     return paths
 
 
+def save_figure(fig_or_axes, folder, stem) -> list:
+    """Write a figure (or the figure of an axes or an array of axes) as ``<stem>.png`` and ``<stem>.svg``,
+    byte-reproducibly; returns the paths."""
+    obj = np.ravel(fig_or_axes)[0] if isinstance(fig_or_axes, (np.ndarray, list, tuple)) else fig_or_axes
+    fig = obj.figure if hasattr(obj, "figure") and not hasattr(obj, "savefig") else obj
+    return _save(fig, folder, stem)
+
+
+def plot_statlin_psd(result, names=None, ax=None):
+    """Log-log PSDs of the nonlinearity inputs of a :class:`railgen.solvers.statlin.StatlinResult` (Figures
+    5.4-5.9 style); returns the axes."""
+    plt = _plt()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4))
+    for k in (names or [n for n in result.psd if n.startswith("excursion")]):
+        ax.loglog(result.frequencies_hz, result.psd[k], label=k)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("PSD [unit^2/Hz]")
+    ax.set_title(f"{result.inputs.get('model', '')} {result.inputs.get('speed_mph', '')} mph, "
+                 f"{result.inputs.get('pdf')} ({result.status})")
+    ax.legend()
+    return ax
+
+
+def plot_tracked_modes(sweep, axes=None, modes=None):
+    """Real part and frequency of the tracked modes along the SL branch against speed, through zero, with the
+    critical speed and the folds marked (a :class:`railgen.solvers.sweep.StabilitySweep`).
+
+    Parameters
+    ----------
+    sweep : StabilitySweep
+    axes : pair of matplotlib axes, optional
+    modes : list of str, optional
+        The tracked modes to draw (default: the kinematic modes and the carbody and truck lateral modes).
+
+    Returns
+    -------
+    numpy.ndarray of matplotlib axes
+    """
+    plt = _plt()
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
+    a1, a2 = axes
+    b = sweep.branch
+    names = modes or [k for k in b.get("modes", {}) if k.startswith("kinematic") or k.startswith("carbody")
+                      or (k.startswith("truck") and ("lateral" in k or "yaw" in k))]
+    v = np.array(b.get("speed_mph", []), float)
+    for name in names:
+        m = b["modes"][name]
+        line, = a1.plot(v, m["real"], "-", lw=1.2, label=name)
+        a2.plot(v, m["frequency_hz"], "-", lw=1.2, color=line.get_color())
+    for f in sweep.folds:
+        a1.axvline(f["speed_mph"], color="0.7", lw=0.5, ls=":")
+    c = sweep.critical
+    if c:
+        a1.axvline(c["speed_mph"], color="r", ls="--", lw=1,
+                   label=f"critical {c['speed_mph']:.2f} mph ({c['kind']}{', ' + c['mode'] if c.get('mode') else ''})")
+    a1.axhline(0.0, color="k", lw=0.5)
+    a1.set_ylabel("real part [1/s]")
+    a2.set_ylabel("frequency [Hz]")
+    a2.set_xlabel("speed [mph]")
+    a1.legend(fontsize=7)
+    a1.set_title(f"tracked modes along the SL branch: {sweep.inputs.get('model', '')}, {sweep.inputs.get('profile')}, "
+                 f"{sweep.inputs.get('pdf')}")
+    return np.array([a1, a2])
+
+
+def plot_sl_branch(sweep, ax=None, names=None):
+    """The bifurcation diagram of the SL: the rms of the nonlinearity inputs along the branch against speed, stable
+    parts solid and unstable dashed, folds and the critical speed marked.
+
+    Parameters
+    ----------
+    sweep : StabilitySweep
+    ax : matplotlib axes, optional
+    names : list of str, optional
+        Nonlinearity inputs (default: the excursions).
+
+    Returns
+    -------
+    matplotlib axes
+    """
+    plt = _plt()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    b = sweep.branch
+    v = np.array(b.get("speed_mph", []), float)
+    stable = np.array(b.get("stable", []), bool)
+    for k, name in enumerate(names or [n for n in b.get("rms", {}) if n.startswith("excursion")]):
+        y = np.array(b["rms"][name], float)
+        ys, yu = y.copy(), y.copy()
+        ys[~stable], yu[stable] = np.nan, np.nan
+        line, = ax.plot(v, ys, "-", color=f"C{k}", label=name)
+        ax.plot(v, yu, "--", color=line.get_color(), lw=0.9)
+        h = b.get("hysteresis", {})
+        if h.get("speed_mph"):
+            ax.plot(h["speed_mph"], h["rms"][name], ":", color=line.get_color(), lw=0.9)
+    for f in sweep.folds:
+        ax.axvline(f["speed_mph"], color="0.7", lw=0.5, ls=":")
+    c = sweep.critical
+    if c:
+        ax.axvline(c["speed_mph"], color="r", ls="--", lw=1, label=f"critical {c['speed_mph']:.2f} mph ({c['kind']})")
+    ax.set_xlabel("speed [mph]")
+    ax.set_ylabel("rms [in]")
+    ax.set_title("SL branch (solid: stable equivalent system, dashed: unstable)")
+    ax.legend(fontsize=7)
+    return ax
+
+
 def _nan(v):
     return np.array([np.nan if x is None else x for x in v], dtype=float)
 
 
 def plot_least_damped(sweeps: dict, folder, stem="least_damped_mode", title="") -> list:
-    """Damping ratio and frequency of the least damped mode against speed (Figures 6.3, 6.7), one curve per sweep,
-    critical speeds marked; speeds without a stationary solution are left out."""
+    """Damping ratio and frequency against speed (Figures 6.3, 6.7), one colour per sweep: markers for the least
+    damped mode at the requested speeds, a line for the tracked mode that crosses (the kinematic mode when none
+    does) along the branch, through zero; critical speeds marked."""
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
     for k, (label, s) in enumerate(sweeps.items()):
@@ -48,8 +158,17 @@ def plot_least_damped(sweeps: dict, folder, stem="least_damped_mode", title="") 
         z, f = _nan(s["damping_ratio"]), _nan(s["frequency_hz"])
         z[~ok], f[~ok] = np.nan, np.nan
         crit = s.get("critical_speed_mph")
-        line, = a1.plot(v, z, "o-", ms=3, label=label + (f" (critical {crit:.1f} mph)" if crit else ""))
-        a2.plot(v, f, "o-", ms=3, color=line.get_color())
+        kind = (s.get("critical") or {}).get("kind", "")
+        line, = a1.plot(v, z, "o", ms=3, label=label + (f" (critical {crit:.1f} mph, {kind})" if crit else ""))
+        a2.plot(v, f, "o", ms=3, color=line.get_color())
+        b = s.get("branch") or {}
+        modes = b.get("modes") or {}
+        name = (s.get("critical") or {}).get("mode") or next((m for m in modes if m.startswith("kinematic")), None)
+        if name in modes:
+            re, fr = np.array(modes[name]["real"], float), np.array(modes[name]["frequency_hz"], float)
+            zeta = -re / np.sqrt(re**2 + (2 * np.pi * fr) ** 2)
+            a1.plot(b["speed_mph"], zeta, "-", lw=0.9, color=line.get_color())
+            a2.plot(b["speed_mph"], fr, "-", lw=0.9, color=line.get_color())
         if crit:
             a1.axvline(crit, color=line.get_color(), ls="--", lw=0.8)
     a1.axhline(0.0, color="k", lw=0.5)
@@ -57,7 +176,7 @@ def plot_least_damped(sweeps: dict, folder, stem="least_damped_mode", title="") 
     a2.set_ylabel("frequency [Hz]")
     a2.set_xlabel("speed [mph]")
     a1.legend(fontsize=7)
-    a1.set_title(title or "least damped mode against speed")
+    a1.set_title(title or "least damped mode (markers) and the crossing mode along the branch (lines)")
     return _save(fig, folder, stem)
 
 
@@ -106,8 +225,7 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
     the suspension describing functions (dead band, hardening spring, Coulomb) Gaussian against trapezoidal, with
     the SDP40's parameters."""
     from railgen.solvers.describing import (coulomb_gain, deadband_gain, hardening_gain,
-                                            trapezoidal_deadband_gain)
-    from railgen.solvers.statlin import StatisticalLinearization
+                                            trapezoidal_deadband_gain, trapezoidal_hardening_gain)
     from railgen.solvers.wheel_rail_gains import GAIN_COLUMNS, geometry_gains
     plt = _plt()
     fig, axes = plt.subplots(2, 4, figsize=(13, 6))
@@ -141,7 +259,7 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
     sp = np.linspace(1e-4, 0.02, 120)
     ax = axes[1, 1]
     ax.plot(sp, hardening_gain(k1, k2, dl, sp) / k1, label="Gaussian (4.55)")
-    ax.plot(sp, [StatisticalLinearization._trapezoidal_hardening(k1, k2, dl, x) / k1 for x in sp], "--",
+    ax.plot(sp, [trapezoidal_hardening_gain(k1, k2, dl, x) / k1 for x in sp], "--",
             label="trapezoidal")
     ax.set_title("hardening yaw spring k_eq / k1")
     ax.set_xlabel("sigma yaw stroke [rad]")
@@ -285,21 +403,6 @@ def plot_monte_carlo(summary: list, folder, stem="monte_carlo_spread") -> list:
     return _save(fig, folder, stem)
 
 
-def plot_hunting(rows: list, hunting_speed, threshold, folder, stem="hunting") -> list:
-    """Envelope ratio of the disturbed runs against speed, with the threshold and the hunting speed."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    v = [r["speed_mph"] for r in rows]
-    ax.semilogy(v, [min(r["envelope_ratio"], 1e3) for r in rows], "o-")
-    ax.axhline(threshold, color="k", lw=0.5, label=f"threshold {threshold:g}")
-    if hunting_speed:
-        ax.axvline(hunting_speed, color="r", ls="--", label=f"hunting from {hunting_speed:.1f} mph")
-    ax.set_xlabel("speed [mph]")
-    ax.set_ylabel("final envelope / initial excursion")
-    ax.legend(fontsize=7)
-    return _save(fig, folder, stem)
-
-
 def plot_study(result, folder) -> list:
     """Every figure the study's data allows; returns the paths written."""
     c, name, out = result.curves, result.name, []
@@ -307,8 +410,18 @@ def plot_study(result, folder) -> list:
     if name == "levels_study":
         return plot_level_stability(sweeps, folder, f"{name}_stability")
     if name == "hunting_study":
-        return plot_hunting(result.table, result.summary[0]["hunting_speed_mph"], result.inputs["threshold"], folder,
-                            name)
+        from types import SimpleNamespace
+        plt = _plt()
+        if "diagram" in c:
+            d = c["diagram"]
+            cyc = {w: {k: np.array([np.nan if x is None else x for x in v], float) for k, v in cw.items()}
+                   for w, cw in d["cycles"].items()}
+            ax = plot_bifurcation(SimpleNamespace(cycles=cyc, critical_speed_mph=d["critical_speed_mph"],
+                                                  inputs=d["inputs"], rate_mph_per_s=d["rate_mph_per_s"]),
+                                  plt.subplots(figsize=(7, 4.5))[1])
+        else:
+            ax = plot_disturbed_runs(SimpleNamespace(**c["disturbed"]), plt.subplots(figsize=(6, 4))[1])
+        return _save(ax.figure, folder, name)
     if sweeps:
         out += plot_least_damped(sweeps, folder, f"{name}_least_damped")
         if any(s.get("eigenvalues") for s in sweeps.values()):
@@ -330,3 +443,103 @@ def plot_study(result, folder) -> list:
     if name == "monte_carlo":
         out += plot_monte_carlo(result.summary, folder, f"{name}_spread")
     return out
+
+
+# --- bifurcation diagrams of the nonlinear critical speed (railgen.solvers.hunting, railgen.solvers.periodic) -------
+__all__ += ["plot_bifurcation", "plot_disturbed_runs"]
+
+
+def plot_bifurcation(diagram, ax=None, branches=(), wheelsets=None, output="excursion_1", log=True):
+    """The bifurcation diagram of a ramp: every cycle's amplitude of each wheelset against speed, the nonlinear
+    critical speed marked; optionally shooting branches on top (stable solid, unstable dashed).
+
+    Parameters
+    ----------
+    diagram : railgen.solvers.hunting.BifurcationDiagram
+    ax : matplotlib.axes.Axes, optional
+        Drawn into (default: a new figure's axes).
+    branches : sequence of railgen.solvers.periodic.OrbitBranch
+        Periodic orbits from shooting, drawn by their ``output`` amplitude.
+    wheelsets : sequence of str, optional
+        Which ``excursion_i`` to draw (default: all).
+    output : str
+        The branches' output to draw.
+    log : bool
+        Logarithmic amplitude axis (shows the decay below the critical speed).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    names = list(wheelsets) if wheelsets is not None else sorted(diagram.cycles)
+    for k, name in enumerate(names):
+        c = diagram.cycles[name]
+        ax.plot(c["speed_mph"], c["amplitude_in"], ".", ms=1.5, color=f"C{k}",
+                label=f"ramp, wheelset {name.rsplit('_', 1)[1]}")
+    for b in branches:
+        for stable in (True, False):
+            pts = [(o.speed_mph, o.amplitudes[output]) for o in b.orbits if o.stable == stable]
+            if pts:
+                v, a = zip(*sorted(pts))
+                ax.plot(v, a, "-" if stable else "--", color="k", lw=1.5, zorder=3,
+                        label=f"shooting, {'stable' if stable else 'unstable'}")
+        if b.fold_speed_mph is not None:
+            a_fold = min((o for o in b.orbits), key=lambda o: abs(o.speed_mph - b.fold_speed_mph)).amplitudes[output]
+            ax.plot([b.fold_speed_mph], [a_fold], "kv", ms=6, zorder=4, label="fold (shooting)")
+    if diagram.critical_speed_mph is not None:
+        ax.axvline(diagram.critical_speed_mph, color="r", ls="--", lw=1.0,
+                   label=f"nonlinear critical speed {diagram.critical_speed_mph:.1f} mph")
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel("speed [mph]")
+    ax.set_ylabel("limit-cycle amplitude of the excursion [in]")
+    ax.set_title(f"{diagram.inputs.get('model', '')}: ramp {diagram.rate_mph_per_s:g} mph/s", fontsize=9)
+    from matplotlib.lines import Line2D
+    handles, labels = ax.get_legend_handles_labels()
+    seen = {}
+    for h, lb in zip(handles, labels):
+        if lb.startswith("ramp,"):                       # the ramp's dots, drawn larger in the legend
+            h = Line2D([], [], marker=".", ls="", ms=8, color=h.get_color())
+        seen.setdefault(lb, h)
+    ax.legend(seen.values(), seen.keys(), fontsize=7)
+    return ax
+
+
+def plot_disturbed_runs(result, ax=None):
+    """Disturbed runs (:func:`railgen.solvers.hunting.hunting_speed`): the judge's trend per cycle against speed,
+    coloured by verdict, the tolerance band and the hunting speed.
+
+    Parameters
+    ----------
+    result : railgen.solvers.hunting.HuntingSpeed
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        import matplotlib.pyplot as plt
+        _, ax = plt.subplots(figsize=(6, 4))
+    colours = {"decaying": "C0", "limit_cycle": "C2", "growing": "C3", "diverged": "C3", "undetermined": "0.5"}
+    tol = result.inputs.get("tolerance_per_cycle", 0.0)
+    for v, d, b in zip(result.speeds_mph, result.verdicts, result.trend_per_cycle):
+        y = b if b is not None else (10 * tol if d == "diverged" else 0.0)
+        ax.plot([v], [y], "o", color=colours.get(d, "k"), label=d)
+    ax.axhspan(-tol, tol, color="C2", alpha=0.15)
+    ax.axhline(0.0, color="k", lw=0.5)
+    if result.hunting_speed_mph:
+        ax.axvline(result.hunting_speed_mph, color="r", ls="--",
+                   label=f"hunting from {result.hunting_speed_mph:.1f} mph")
+    ax.set_yscale("symlog", linthresh=max(tol, 1e-6))
+    ax.set_xlabel("speed [mph]")
+    ax.set_ylabel("trend of log(amplitude) per cycle")
+    handles, labels = ax.get_legend_handles_labels()
+    seen = {}
+    for h, lb in zip(handles, labels):
+        seen.setdefault(lb, h)
+    ax.legend(seen.values(), seen.keys(), fontsize=7)
+    return ax

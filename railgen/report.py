@@ -291,32 +291,32 @@ def reproduce(out, quick: bool = False, workers=None, scheduler=None, progress=N
     W.csv(bo, "breakout")
     W.figures_of(bo.plot(figs), "breakout")
 
-    # --- nonlinear critical speed by disturbed runs ------------------------------------------------------------
-    W.h("Nonlinear critical speed by disturbed runs")
-    W.p("Every wheelset released from an initial excursion on a perfect track, the nonlinear half carbody simulated "
-        "10 s per speed, hunting when the final envelope keeps half the initial excursion (bisected to 0.5 mph), "
-        "on the recovered geometries, next to the SL critical speed of the same wheel (trapezoidal, class 6). "
-        "The thesis gives no disturbed-run speeds; the comparison shows how much the answer depends on the method "
-        "and the disturbance (a nonlinear vehicle can keep a limit cycle below the speed at which its random "
-        "response loses stability).")
+    # --- the nonlinear critical speed from the simulation ------------------------------------------------------
+    W.h("Nonlinear critical speed from the simulation (the ramping method)")
+    rate = 0.1 if quick else 0.05
+    W.p("Every wheelset released from 0.2 in on a perfect track at a high speed, settled 30 s onto its limit cycle, "
+        f"the speed ramped down at {rate:g} mph/s; the limit-cycle amplitude of every wheelset against speed is the "
+        "bifurcation diagram, and the nonlinear critical speed is where the limit cycle disappears, refined by "
+        "200 s constant-speed runs from the ramp's hunting states (docs/nonlinear_critical_speed.md). Next to it the "
+        "SL critical speed of the same wheel (trapezoidal, class 6). The thesis gives no nonlinear critical speed; "
+        "the two answer different questions: the SL's is where the stationary random response on class 6 track "
+        "loses stability, the ramp's the lowest speed at which a hunting limit cycle on a perfect track survives.")
     rows = []
     sl_crit = {s["case"]: s["critical_speed_mph"] for s in pc.summary}
-    for prof in ("heumann", "new_aar"):
+    for prof, hi, lo in (("heumann", 90.0, 25.0), ("new_aar", 100.0, 30.0)):
         try:
             geo, _ = geometry_from_spec(half, prof)
         except ValueError as exc:
             W.p(f"{prof}: {exc}")
             continue
-        for y0 in (0.05, 0.2):
-            hs = S.hunting_study(half, geo, list(np.arange(20.0, 140.1, 20.0)), y0, 10.0, profile_label=prof,
-                                 **par)
-            rows.append({"profile": prof, "initial_excursion_in": y0,
-                         "hunting_speed_mph": hs.summary[0]["hunting_speed_mph"],
-                         "SL_critical_speed_mph": sl_crit.get(prof)})
-            if y0 == 0.2:
-                W.figures_of(hs.plot(figs / f"hunting_{prof}"), f"disturbed runs, {prof}")
+        hs = S.hunting_study(half, geo, [lo, hi], 0.2, "ramp", rate, profile_label=prof, **par)
+        rows.append({"profile": prof, "ramp_mph": f"{hi:g} -> {lo:g}", "rate_mph_per_s": rate,
+                     "nonlinear_critical_speed_mph": hs.summary[0]["critical_speed_mph"],
+                     "outcome": hs.summary[0]["outcome"], "SL_critical_speed_mph": sl_crit.get(prof)})
+        W.csv(hs, f"bifurcation_{prof}")
+        W.figures_of(hs.plot(figs / f"bifurcation_{prof}"), f"bifurcation diagram, {prof}")
     W.table(rows)
-    W.csv(rows, "hunting")
+    W.csv(rows, "nonlinear_critical_speed")
 
     # --- levels ------------------------------------------------------------------------------------------------
     W.h("Simplification levels compared")

@@ -24,19 +24,17 @@ both report, so the two agree at every speed.
 """
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg as sla
 
-from .fixed_point import FixedPoint, SLStatus, solve_fixed_point
+from .fixed_point import FixedPoint, SLStatus, ValueEnum, solve_fixed_point
 from .wheel_rail_gains import OutOfTableError
 
 __all__ = ["Branch", "BranchPoint", "Fold", "BranchEnd", "follow_branch"]
 
 
-class BranchEnd(str, enum.Enum):
+class BranchEnd(ValueEnum):
     """Why a branch stopped: ``reached`` (past the last requested speed), ``out_of_table`` (its rms values run off
     a gain table), ``turned_back`` (after a fold it left the speed range and no other branch was found),
     ``not_converged`` (the corrector failed at the smallest step), ``max_points``."""
@@ -46,9 +44,6 @@ class BranchEnd(str, enum.Enum):
     TURNED_BACK = "turned_back"
     NOT_CONVERGED = "not_converged"
     MAX_POINTS = "max_points"
-
-    def __str__(self) -> str:
-        return self.value
 
 
 @dataclass(frozen=True)
@@ -126,6 +121,8 @@ class Branch:
     solutions : dict
         Requested speed -> FixedPoint of its first passage.
     end : BranchEnd
+    notes : list of str
+        What the continuation met on the way (closed curves of fixed points).
     """
 
     case: object = field(repr=False)
@@ -137,6 +134,7 @@ class Branch:
     solutions: dict = field(default_factory=dict)
     end: BranchEnd = BranchEnd.REACHED
     message: str = ""
+    notes: list = field(default_factory=list)
     _follower: object = field(default=None, repr=False)
 
     def status_at(self, speed_mph: float) -> SLStatus:
@@ -156,7 +154,7 @@ class Branch:
         """{start_mph, points, folds_mph, jumps, end}: how the speeds were reached."""
         return {"start_mph": self.start_mph, "points": len(self.points),
                 "folds_mph": [round(f.speed_mph, 4) for f in self.folds],
-                "jumps": list(self.jumps), "end": str(self.end)}
+                "jumps": list(self.jumps), "end": str(self.end), "notes": list(self.notes)}
 
     def result_at(self, speed_mph: float):
         """The :class:`~railgen.solvers.statlin.StatlinResult` at a requested speed's first passage."""
@@ -391,7 +389,6 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
     targets = sorted({float(v) for v in speeds_mph})
     if targets and targets[0] < v0 - 1e-12:
         raise ValueError(f"requested speeds below the branch's start ({targets[0]:g} < {v0:g} mph): start lower")
-    stop = targets[-1] if targets else v0
     v_min = 0.5 * v0 if min_speed_mph is None else float(min_speed_mph)
     br = Branch(case, v0, _follower=fol)
     fp0 = solve_fixed_point(case, case.initial_sigma(), "newton", tol=tol, max_iterations=60)
@@ -432,7 +429,7 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
                 # a smooth branch turns, and leaves its tangent, in proportion to the step; where halving the step
                 # does not reduce that, the step crosses a kink of the piecewise-linear gain tables: take it
                 if metric <= 1.0 or (rough is not None and metric > 0.6 * rough) or ds <= 4 * ds_min:
-                    step = (q, its)
+                    step = (q, its, metric)
                     break
                 rough, why = metric, "turn"
             last_fail = why
@@ -441,7 +438,7 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
             br.end = BranchEnd.OUT_OF_TABLE if last_fail == "table" else BranchEnd.NOT_CONVERGED
             br.message = f"the corrector failed at {p.speed_mph:.3f} mph ({last_fail})"
             break
-        q, its = step
+        q, its, metric = step
         s_total += ds
         # the requested speeds this step reaches for the first time
         if q.speed_mph > record:
@@ -469,17 +466,29 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
             near = np.linalg.norm(np.array(visited[:-8]) - uq, axis=1)
             k_near = int(np.argmin(near))
             if near[k_near] < 0.25 * ds and tangents[k_near] @ q.tangent > 0.9:
-                # the branch came back onto itself: a closed curve (it cannot reach the remaining speeds)
-                br.end = BranchEnd.NOT_CONVERGED
-                br.message = (f"the branch closes on itself at {q.speed_mph:.3f} mph (a closed curve of fixed points); "
-                              "the remaining speeds are not on it")
-                break
+                # the branch came back onto itself: a closed curve of fixed points (the continuation passed onto it
+                # where it touches the branch, at a kink); the remaining speeds are reached by a jump past the
+                # highest speed it reached
+                br.notes.append(f"a closed curve of fixed points at {q.speed_mph:.2f} mph")
+                if _jump(fol, br, jump_mph, targets) is None:
+                    br.end = BranchEnd.NOT_CONVERGED
+                    br.message = (f"the branch closes on itself at {q.speed_mph:.3f} mph (a closed curve of fixed "
+                                  "points) and no fixed point was found past it")
+                    break
+                pending = [v for v in pending if v not in br.solutions]
+                record = max(record, br.points[-1].speed_mph)
+                s_total = br.points[-1].arclength
+                ds = 0.05
+                visited, tangents = [], []
+                continue
         visited.append(uq)
         tangents.append(q.tangent)
-        ds = min(ds * (2.0 if its <= 3 else 1.3 if its <= 5 else 0.7), ds_max)
+        # the turn and the correction grow in proportion to the step: aim the next one at 0.8 of their limits
+        grow = min(2.0, max(0.5, 0.8 / max(metric, 0.05))) * (0.7 if its > 5 else 1.0)
+        ds = min(ds * grow, ds_max)
         if q.speed_mph < v_min and pending:
             # the branch left the range after a fold: jump past the highest fold
-            jumped = _jump(fol, br, record, jump_mph, targets, tol)
+            jumped = _jump(fol, br, jump_mph, targets)
             if jumped is None:
                 br.end = BranchEnd.TURNED_BACK
                 br.message = f"the branch turned back at {record:.3f} mph and left the range"
@@ -530,16 +539,19 @@ def _refine_fold(fol: _Follower, p: BranchPoint, q: BranchPoint, ds: float, iter
                        best.tangent, best.jacobian)
 
 
-def _jump(fol: _Follower, br: Branch, record: float, jump_mph: float, targets, tol) -> BranchPoint | None:
-    """Past the highest fold, solve directly from the fold's rms values; on success the landing point starts the
-    branch anew (the hysteresis is its continuation back in speed, stored in ``br.hysteresis``)."""
-    back = [f for f in br.folds if f.turns == "back"]
-    if not back:
+def _jump(fol: _Follower, br: Branch, jump_mph: float, targets) -> BranchPoint | None:
+    """Past the highest speed the branch reached (its highest fold), solve directly from the rms values there; on
+    success the landing point starts the branch anew (the hysteresis is its continuation back in speed, stored in
+    ``br.hysteresis``)."""
+    fold = max((p for p in br.points if p.kind != "jump"), key=lambda p: p.speed_mph, default=None)
+    if fold is None:
         return None
-    fold = max(back, key=lambda f: f.speed_mph)
-    v = fold.speed_mph + jump_mph
-    fp = fol.solve_at(v, fold.sigma)
-    if not fp.converged:
+    for k in range(5):                  # just past it first; farther if no fixed point is found there
+        v = fold.speed_mph + jump_mph * 2**k
+        fp = fol.solve_at(v, fold.sigma)
+        if fp.converged:
+            break
+    else:
         return None
     t = np.zeros(len(fp.sigma) + 1)
     t[-1] = 1.0
@@ -547,7 +559,7 @@ def _jump(fol: _Follower, br: Branch, record: float, jump_mph: float, targets, t
     land = fol.point(u, t, "jump", br.points[-1].arclength + 1.0)
     br.jumps.append({"from_mph": round(fold.speed_mph, 4), "to_mph": v,
                      "status": str(SLStatus.STABLE if land.stable else SLStatus.UNSTABLE)})
-    br.hysteresis = _follow_back(fol, land, fold.speed_mph, tol)
+    br.hysteresis = _follow_back(fol, land, fold.speed_mph)
     br.points.append(land)
     for w in targets:
         if fold.speed_mph < w <= v and w not in br.solutions:
@@ -555,7 +567,7 @@ def _jump(fol: _Follower, br: Branch, record: float, jump_mph: float, targets, t
     return land
 
 
-def _follow_back(fol: _Follower, start: BranchPoint, below_mph: float, tol, max_points=400) -> list:
+def _follow_back(fol: _Follower, start: BranchPoint, below_mph: float, max_points=400) -> list:
     """The jumped-to branch followed down in speed until it folds forward (the lower end of the hysteresis)."""
     t = -start.tangent if start.tangent_speed > 0 else start.tangent
     p = BranchPoint(start.speed_mph, start.sigma, 0.0, float(t[-1]), start.eigenvalues, start.shapes, "jump", t,

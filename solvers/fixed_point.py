@@ -40,7 +40,14 @@ __all__ = ["SLStatus", "FixedPoint", "solve_fixed_point", "SCHEMES"]
 SCHEMES = ("newton", "anderson", "thesis")
 
 
-class SLStatus(str, enum.Enum):
+class ValueEnum(str, enum.Enum):
+    """An enumeration whose members are their string values (printed and stored in JSON as such)."""
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class SLStatus(ValueEnum):
     """The outcome of a statistical linearization at one speed (a value to branch on, printed as its name).
 
     ``stable``
@@ -63,9 +70,6 @@ class SLStatus(str, enum.Enum):
     FOLD = "fold"
     NOT_CONVERGED = "not_converged"
     OUT_OF_TABLE = "out_of_table"
-
-    def __str__(self) -> str:
-        return self.value
 
 
 @dataclass(frozen=True)
@@ -230,6 +234,17 @@ def _newton(problem, sigma0, tol, max_iterations) -> FixedPoint:
                       f"{res:.3g})")
 
 
+def _evaluate(problem, sigma):
+    """One evaluation of the iterations: (sigma_c, residual, None), or (None, None, (out_of_table, message))."""
+    try:
+        c = problem.computed_sigma(sigma)
+    except OutOfTableError:
+        return None, None, (True, "did not converge: the iteration left a gain table")
+    if not np.all(np.isfinite(c)):
+        return None, None, (False, "did not converge: the variance integral is not finite")
+    return c, float(np.max(np.abs(np.log(np.maximum(c, 1e-300)) - np.log(sigma)))), None
+
+
 def _thesis(problem, sigma0, tol, max_iterations, bounds) -> FixedPoint:
     """The listing's scheme (Appendix C, 'ITERATION SCHEME FOR CONVERGENCE'), with its names in the comments."""
     lo, hi = bounds
@@ -238,15 +253,9 @@ def _thesis(problem, sigma0, tol, max_iterations, bounds) -> FixedPoint:
     sp = np.ones_like(rsig)                          # SP: kept where its denominator vanishes
     best, best_res, history = rsig.copy(), np.inf, []
     for it in range(1, max_iterations + 1):
-        try:
-            rms = problem.computed_sigma(rsig)       # RMS: the computed values
-        except OutOfTableError:
-            return FixedPoint(best, False, it, best_res, history, "thesis", True,
-                              "did not converge: the iteration left a gain table")
-        if not np.all(np.isfinite(rms)):
-            return FixedPoint(best, False, it, best_res, history, "thesis", False,
-                              "did not converge: the variance integral is not finite")
-        res = float(np.max(np.abs(np.log(np.maximum(rms, 1e-300)) - np.log(rsig))))
+        rms, res, failed = _evaluate(problem, rsig)                # RMS: the computed values
+        if failed:
+            return FixedPoint(best, False, it, best_res, history, "thesis", *failed)
         history.append(res)
         if res < best_res:
             best, best_res = rsig.copy(), res
@@ -276,15 +285,9 @@ def _anderson(problem, sigma0, tol, max_iterations, memory=3, beta=0.5, stall=20
     best, best_res, best_it, best_c = sigma.copy(), np.inf, 0, sigma
     xs, fs, history = [], [], []
     for it in range(1, max_iterations + 1):
-        try:
-            c = problem.computed_sigma(sigma)
-        except OutOfTableError:
-            return FixedPoint(best, False, it, best_res, history, "anderson", True,
-                              "did not converge: the iteration left a gain table")
-        if not np.all(np.isfinite(c)):
-            return FixedPoint(best, False, it, best_res, history, "anderson", False,
-                              "did not converge: the variance integral is not finite")
-        res = float(np.max(np.abs(np.log(np.maximum(c, 1e-300)) - np.log(sigma))))
+        c, res, failed = _evaluate(problem, sigma)
+        if failed:
+            return FixedPoint(best, False, it, best_res, history, "anderson", *failed)
         history.append(res)
         if res < best_res:
             best, best_res, best_it, best_c = sigma.copy(), res, it, c

@@ -127,6 +127,20 @@ def name_mode(shape, eigenvalue, coordinates, mass) -> str:
     energy sits mostly in the wheelsets of truck t is a wheelset mode of that truck, ``wheelsets_truck_t``; the
     least damped of these along a branch is the kinematic (hunting) mode (:func:`label_tracked_modes`).  A real
     eigenvalue gets the prefix ``overdamped_``.
+
+    Parameters
+    ----------
+    shape : array_like
+        The mode's displacement shape (one complex value per coordinate).
+    eigenvalue : complex
+    coordinates : sequence of str
+        The model's coordinate names (their roles: :func:`dof_groups`).
+    mass : array_like
+        The mass matrix's diagonal.
+
+    Returns
+    -------
+    str
     """
     groups = dof_groups(coordinates)
     e = energy_shares(shape, mass)

@@ -741,9 +741,18 @@ def sl_vs_simulation(model, geometry, speed_mph=40.0, profile="heumann", pdfs=("
     return StudyResult("sl_vs_simulation", inputs, rows, summary, curves)
 
 
-def hunting_study(model, geometry, speeds_mph, initial_excursion=0.2, duration_s=10.0, profile_label="custom",
-                  parameters=None, workers=None, scheduler=None, progress=None) -> StudyResult:
-    """The nonlinear critical speed by disturbed runs on a perfect track (:func:`railgen.solvers.hunting.hunting_speed`).
+def hunting_study(model, geometry, speeds_mph, initial_excursion=0.2, method="ramp", rate_mph_per_s=0.05,
+                  settle_s=30.0, refine=True, floor_in=1e-4, tolerance=0.005, duration_s=30.0,
+                  profile_label="custom", parameters=None, workers=None, scheduler=None,
+                  progress=None) -> StudyResult:
+    """The nonlinear critical speed from the time simulation (docs/nonlinear_critical_speed.md).
+
+    ``method="ramp"`` (default): the ramping method, :func:`railgen.solvers.hunting.ramp_bifurcation`: every
+    wheelset released from ``initial_excursion`` at the highest speed, settled onto its limit cycle, the speed ramped
+    down slowly to the lowest; the limit-cycle amplitude of every wheelset against speed (the bifurcation diagram),
+    and the critical speed where the limit cycle disappears, refined by constant-speed runs from the ramp's hunting
+    states.  ``method="disturbed"``: disturbed runs at each speed judged by the trend of their cycle amplitudes
+    (:func:`railgen.solvers.hunting.hunting_speed`), bisected.
 
     Parameters
     ----------
@@ -752,30 +761,56 @@ def hunting_study(model, geometry, speeds_mph, initial_excursion=0.2, duration_s
     geometry : numpy.ndarray
         Wheel/rail table on the model's grid.
     speeds_mph : sequence of float
-        The scan (increasing).
-    initial_excursion, duration_s, parameters
-        The disturbance of every wheelset [in], the simulated time, parameter overrides.
+        Increasing speeds: the ramp runs from the last down to the first; the disturbed runs scan them.
+    initial_excursion : float
+        The disturbance of every wheelset [in].
+    method : {"ramp", "disturbed"}
+    rate_mph_per_s, settle_s, refine, floor_in, tolerance
+        The ramp (:func:`railgen.solvers.hunting.ramp_bifurcation`).
+    duration_s : float
+        Each disturbed run [s].
+    profile_label : str
+    parameters : dict, optional
     workers, scheduler, progress
-        Where the scan runs.
+        Where the disturbed runs run.
 
     Returns
     -------
     StudyResult
-        Rows {speed_mph, envelope_ratio, hunting}; summary {hunting_speed_mph}.
+        ramp: rows per speed bin (amplitude and frequency per wheelset, verdict); summary {critical_speed_mph,
+        collapse_speed_mph, outcome, start_verdict, critical_wheelset, method}; curves {"diagram": every cycle}.
+        disturbed: rows per speed {speed_mph, verdict, trend_per_cycle, amplitude_in, frequency_hz, hunting};
+        summary {hunting_speed_mph, method}.
     """
-    from .hunting import hunting_speed
-    h = hunting_speed(model, geometry, speeds_mph, initial_excursion=initial_excursion, duration_s=duration_s,
+    from .hunting import hunting_speed, ramp_bifurcation
+    speeds = speed_range(speeds_mph)
+    if method == "ramp":
+        d = ramp_bifurcation(model, geometry, speeds[-1], speeds[0], rate_mph_per_s, initial_excursion,
+                             settle_s=settle_s, refine=refine, floor_in=floor_in, tolerance=tolerance,
+                             parameters=parameters)
+        inputs = {**d.inputs, "profile": profile_label, "speeds_mph": speeds, "method": "ramp"}
+        summary = [{"critical_speed_mph": d.critical_speed_mph, "collapse_speed_mph": d.collapse_speed_mph,
+                    "outcome": d.outcome.value, "start_verdict": d.start_verdict,
+                    "critical_wheelset": d.critical_wheelset, "method": d.method}]
+        dd = d.to_dict(cycles=True)
+        return StudyResult("hunting_study", inputs, d.table, summary,
+                           {"diagram": {"cycles": dd["cycles"], "critical_speed_mph": d.critical_speed_mph,
+                                        "rate_mph_per_s": d.rate_mph_per_s, "inputs": dd["inputs"]},
+                            "bisection": d.bisection},
+                           ["the ramping method on a perfect track: the limit cycle followed down in speed from a "
+                            "hunting state; the result is the lowest speed at which that limit cycle exists"])
+    if method != "disturbed":
+        raise ValueError(f"unknown hunting method {method!r}; known: ramp, disturbed")
+    h = hunting_speed(model, geometry, speeds, initial_excursion=initial_excursion, duration_s=duration_s,
                       parameters=parameters, workers=workers, scheduler=scheduler, progress=progress)
-    rows = [{"speed_mph": v, "envelope_ratio": r, "hunting": b}
-            for v, r, b in zip(h.speeds_mph, h.envelope_ratio, h.hunting)]
-    inputs = {**h.inputs, "profile": profile_label, "speeds_mph": h.speeds_mph}
-    return StudyResult("hunting_study", inputs, rows, [{"hunting_speed_mph": h.hunting_speed_mph}],
-                       {"bisection": h.bisection},
-                       ["a disturbed run on a perfect track: the result depends on the disturbance (limit cycles of "
+    inputs = {**h.inputs, "profile": profile_label, "speeds_mph": h.speeds_mph, "method": "disturbed"}
+    return StudyResult("hunting_study", inputs, h.table, [{"hunting_speed_mph": h.hunting_speed_mph,
+                                                           "method": h.method}],
+                       {"disturbed": h.to_dict(), "bisection": h.bisection},
+                       ["disturbed runs on a perfect track: the result depends on the disturbance (limit cycles of "
                         "a nonlinear vehicle can exist below its linear critical speed)"])
 
 
-# --- derivation levels ----------------------------------------------------------------------------------------------
 def _linear_modes_task(case):
     """Eigenvalues of the rhs Jacobian at rest (centred wheelsets, no input) at one speed."""
     model = cached_model(case["model"])

@@ -55,6 +55,8 @@ class StabilitySweep:
         Nonlinearity input -> rms over the requested speeds (None where there is no fixed point).
     critical_speed_mph : float or None
         The first loss of stability (None when the branch stays stable over the range).
+    residual : list
+        Per speed, max |log sigma_c - log sigma| of its fixed point (None without one).
     critical : dict or None
         {speed_mph, kind ("crossing" or "fold"), mode, frequency_hz, damping_ratio_before, folds_before_mph,
         jump_to (for a fold: {speed_mph, status, mode, real}), hysteresis_mph ([low, high]: where two stationary
@@ -79,6 +81,7 @@ class StabilitySweep:
     modes: dict
     rms: dict
     critical_speed_mph: float | None
+    residual: list = field(default_factory=list)
     critical: dict | None = None
     folds: list = field(default_factory=list)
     branch: dict = field(default_factory=dict, repr=False)
@@ -200,8 +203,9 @@ def _natural_sweep(sl0, speeds, inputs) -> StabilitySweep:
     eig = [np.asarray(r.eigenvalues) if r.converged else None for _, r in pts]
     shapes = [r.least_damped.get("mode_shape") if r.converged else None for _, r in pts]
     del names
-    return StabilitySweep(inputs, speeds, status, ld, {}, rms, None if crit is None else crit["speed_mph"], crit,
-                          [], {}, [], eig, shapes)
+    resid = [float(r.residual) if r.converged else None for _, r in pts]
+    return StabilitySweep(inputs, speeds, status, ld, {}, rms, None if crit is None else crit["speed_mph"], resid,
+                          crit, [], {}, [], eig, shapes)
 
 
 def _empty_ld():
@@ -216,8 +220,8 @@ def _analyse_branch(sl0, br, speeds, inputs, xtol_mph) -> StabilitySweep:
         status = [str(br.status_at(v)) for v in speeds]
         ld = [_empty_ld() | {"status": s} for s in status]
         return StabilitySweep(inputs | {"message": br.message}, speeds, status, ld, {},
-                              {z: [None] * len(speeds) for z in sl0.z_names}, None, None, [], {}, [],
-                              [None] * len(speeds), [None] * len(speeds))
+                              {z: [None] * len(speeds) for z in sl0.z_names}, None, [None] * len(speeds), None, [],
+                              {}, [], [None] * len(speeds), [None] * len(speeds))
     eigs = [p.eigenvalues for p in pts]
     shapes = [p.shapes for p in pts]
     order = track_modes(eigs, shapes)
@@ -283,8 +287,10 @@ def _analyse_branch(sl0, br, speeds, inputs, xtol_mph) -> StabilitySweep:
                              "rms": {z: [float(p.sigma[j]) for p in br.hysteresis]
                                      for j, z in enumerate(sl0.z_names)}}}
     folds = [{"speed_mph": f.speed_mph, "turns": f.turns, "stable": f.stable} for f in br.folds]
+    resid = [float(br.solutions[v].residual) if (at.get(v) is not None and br.solutions.get(v) is not None)
+             else None for v in speeds]
     return StabilitySweep(inputs, speeds, status, ld, mode_tab, rms,
-                          None if crit is None else crit["speed_mph"], crit, folds, branch, changes, eig_out,
+                          None if crit is None else crit["speed_mph"], resid, crit, folds, branch, changes, eig_out,
                           shape_out)
 
 

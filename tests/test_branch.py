@@ -97,7 +97,7 @@ def test_lyapunov_cross_check_of_the_rms(branch):
             return 0.5 * np.log(var) - x
 
         ly = root(F, np.log(fp.sigma), method="hybr", options={"xtol": 1e-12})
-        assert ly.success
+        assert np.max(np.abs(ly.fun)) < 1e-9          # (hybr may flag slow progress at a converged point)
         assert np.allclose(np.exp(ly.x), fp.sigma, rtol=1e-4)
         ratios.append(np.max(np.abs(s0 / fp.sigma - 1)))
     assert ratios[0] < 0.05

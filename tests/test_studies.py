@@ -237,7 +237,7 @@ CLI_CASES = {
     "half-vs-full": ["--speed-mph", "70", "--profile", "new_aar"],
     "monte-carlo": ["--geometry", "linear:0.1,2.5,0.04", "--seeds", "0,1", "--duration", "6"],
     "sl-vs-simulation": ["--geometry", "linear:0.1,2.5,0.04", "--duration", "6", "--pdfs", "gaussian"],
-    "hunting": ["--geometry", "heumann", "--speeds-mph", "20:60:20", "--duration", "4"],
+    "hunting": ["--geometry", "heumann", "--speeds-mph", "30:50:20", "--rate", "1", "--settle", "5", "--no-refine"],
 }
 
 
