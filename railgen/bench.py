@@ -1,6 +1,8 @@
 """The benchmark harness of ``railgen bench``: each timing with its baseline in the same run.
 
-Keys: ``statlin_half_s``, ``statlin_full_s`` (one SL solve at 40 mph, Heumann, Gaussian, class 6, thesis grid) and
+Keys: ``statlin_half_s``, ``statlin_full_s`` (one SL solve at 40 mph, Heumann, Gaussian, class 6, thesis grid, from
+the initial rms values to the baseline's tolerance 1e-4; ``<key>_along_branch`` times the default ``statlin()``,
+which reaches the speed along the branch from 30 mph to 1e-9) and
 ``critical_speed_continuation_s`` (the branch of fixed points over 30-130 mph by 5 with its tracked modes and the
 critical speed located on it), each with ``baseline_<key>``: for one SL the same job the straightforward way, one
 complex solve per frequency in a Python loop and a damped fixed point sigma <- (sigma + sigma_c)/2 (the plain fixed
@@ -166,12 +168,14 @@ def run_benchmarks(repeat: int = 3, simulation_budget_s: float = 20.0) -> dict:
     half, full = load_model("sdp40_half_thesis"), load_model("sdp40_full_thesis")
     out: dict = {}
     for key, model in (("statlin_half_s", half), ("statlin_full_s", full)):
-        out[key], res = _best(lambda: statlin(model, speed_mph=40, grid="thesis"), repeat)
+        # the same job as the baseline: one solve at 40 mph from the initial rms values, to its tolerance (1e-4)
+        out[key], res = _best(lambda: statlin(model, speed_mph=40, grid="thesis", start_mph=None, tol=1e-4), repeat)
         out[f"baseline_{key}"], _ = _best(lambda: baseline_statlin(model, 40), 1)
         out[f"{key}_iterations"] = res.iterations
+        # the default call reaches 40 mph along the branch from 30 mph (to 1e-9): what a user's statlin() costs
+        out[f"{key}_along_branch"], _ = _best(lambda: statlin(model, speed_mph=40, grid="thesis"), repeat)
     speeds = np.linspace(30, 130, 21)
-    out["critical_speed_continuation_s"], sw = _best(lambda: stability_sweep(half, speeds, grid="thesis"),
-                                                     max(1, repeat - 1))
+    out["critical_speed_continuation_s"], sw = _best(lambda: stability_sweep(half, speeds, grid="thesis"), repeat)
     out["baseline_critical_speed_continuation_s"], crit_b = _best(lambda: baseline_sweep(half, speeds), 1)
     out["baseline_critical_speed_mph"] = crit_b
     out["critical_speed_mph"] = sw.critical_speed_mph

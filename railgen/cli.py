@@ -391,6 +391,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                   f"ratio {r['ratio_' + key]:5.2f}x")
         print(f"critical speed {r['critical_speed_mph']:.2f} mph ({r['critical_kind']}, {r['branch_points']} branch "
               f"points); the previous sweep's: {r['baseline_critical_speed_mph']}")
+        print(f"statlin() along the branch from 30 mph: half {r['statlin_half_s_along_branch'] * 1e3:.1f} ms, full "
+              f"{r['statlin_full_s_along_branch'] * 1e3:.1f} ms")
     return 0
 
 

@@ -74,6 +74,7 @@ class BranchPoint:
     kind: str = "step"
     tangent: np.ndarray = field(default=None, repr=False)
     jacobian: np.ndarray = field(default=None, repr=False)
+    residual: float = float("nan")
 
     @property
     def stable(self) -> bool:
@@ -209,7 +210,7 @@ class _Follower:
 
     def F(self, u):
         x, v = u[:-1], u[-1] * self.scale
-        if not v > 0:
+        if not v > 0 or not np.all(np.abs(x) < 50.0):      # rms values of e^50: far beyond any table
             return None
         try:
             c = self.at(v).computed_sigma(np.exp(x))
@@ -299,7 +300,8 @@ class _Follower:
         sl = self.at(v)
         sigma = np.exp(u[:-1])
         m = sl.equivalent_modes(sl.gains(sigma))
-        return BranchPoint(float(v), sigma, float(arclength), float(t[-1]), m["eigenvalues"], m["shapes"], kind, t, J)
+        return BranchPoint(float(v), sigma, float(arclength), float(t[-1]), m["eigenvalues"], m["shapes"], kind, t, J,
+                           float(np.max(np.abs(F))))
 
     def u_of(self, p: BranchPoint):
         return np.append(np.log(p.sigma), p.speed_mph / self.scale)
@@ -351,7 +353,7 @@ class _Follower:
 def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, ds_min: float = 1e-5,
                   max_turn: float = 0.35, max_correction: float = 0.35, max_points: int = 3000, min_speed_mph: float | None = None,
                   speed_scale_mph: float = 100.0, jump_mph: float = 0.25, tol: float = 1e-9,
-                  quick_folds: bool = True) -> Branch:
+                  quick_folds: bool = True, natural_mph: float = 10.0) -> Branch:
     """Follow the branch of SL fixed points from ``case``'s speed up through ``speeds_mph``.
 
     Parameters
@@ -379,6 +381,10 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
     quick_folds : bool
         Locate the folds by one corrected linear estimate (default; :meth:`Branch.refine_fold` refines one) rather
         than by regula falsi to 1e-6 in arclength.
+    natural_mph : float
+        Where the branch is smooth, step by up to this much speed at a time with the speed held (a natural step:
+        accepted only if it converges at once, next to its predictor, without a fold or a turn); 0 for arclength
+        steps only.
 
     Returns
     -------
@@ -407,11 +413,31 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
     record = v0
     pending = [v for v in targets if v > record]
     visited, tangents = [u.copy()], [p.tangent]
+    wait = 0
     s_total = 0.0
     last_fail = None
     while pending and len(br.points) < max_points:
         p = br.points[-1]
         u = fol.u_of(p)
+        wait -= 1
+        if natural_mph > 0 and p.kind != "fold" and wait <= 0:
+            q, its = _natural_step(fol, p, min(pending[0], p.speed_mph + natural_mph), max_turn)
+            if q is None and pending[0] - p.speed_mph > 1.0:
+                q, its = _natural_step(fol, p, p.speed_mph + 0.5 * min(pending[0] - p.speed_mph, natural_mph),
+                                       max_turn)
+            wait = 0 if q is not None else 10          # not smooth here: arclength steps for a while
+            if q is not None:
+                # a smooth stretch: the speed itself parameterizes the branch (no fold, no turn, on the predictor)
+                if q.speed_mph in pending:
+                    br.solutions[q.speed_mph] = FixedPoint(q.sigma, True, its, q.residual, [], "newton", False,
+                                                           "converged")
+                    pending = [v for v in pending if v > q.speed_mph]
+                record = max(record, q.speed_mph)
+                s_total = q.arclength
+                br.points.append(q)
+                visited.append(fol.u_of(q))
+                tangents.append(q.tangent)
+                continue
         step = None
         rough = None
         while ds >= ds_min:
@@ -507,6 +533,36 @@ def follow_branch(case, speeds_mph, *, ds: float = 0.05, ds_max: float = 0.25, d
     return br
 
 
+def _natural_step(fol: _Follower, p: BranchPoint, v: float, max_turn: float):
+    """A step to speed v with the speed held: the tangent's predictor, Broyden's corrector from p's Jacobian.
+    Accepted (returned) only where the branch is smooth there: the corrector converges in a few iterations next to
+    the predictor, the speed keeps increasing (no fold), the tangent turns by less than ``max_turn``, and the
+    Jacobian's determinant keeps its sign; otherwise None (the arclength steps take over).  Returns (point,
+    corrector iterations)."""
+    if not p.tangent_speed > 0.05 or not v > p.speed_mph:
+        return None, 0
+    dmu = (v - p.speed_mph) / fol.scale
+    u_pred = fol.u_of(p) + (dmu / p.tangent[-1]) * p.tangent
+    u_pred[-1] = v / fol.scale
+    e = np.zeros(len(u_pred))
+    e[-1] = 1.0
+    u, its, _ = fol.correct(u_pred, e, p.jacobian, max_iter=8, tol=fol.tol)
+    if u is None:
+        return None, 0
+    jump = np.linalg.norm(u - u_pred)
+    if jump > 0.35 * np.linalg.norm(u_pred - fol.u_of(p)) + 1e-6:
+        return None, 0
+    try:
+        q = fol.point(u, p.tangent, "speed", p.arclength + float(np.linalg.norm(u - fol.u_of(p))))
+    except OutOfTableError:
+        return None, 0
+    turn = float(np.arccos(np.clip(q.tangent @ p.tangent, -1.0, 1.0)))
+    if not q.tangent_speed > 0 or turn > max_turn or \
+            np.sign(np.linalg.det(q.jacobian[:, :-1])) != np.sign(np.linalg.det(p.jacobian[:, :-1])):
+        return None, 0
+    return replace(q, speed_mph=float(v)), its
+
+
 def _refine_fold(fol: _Follower, p: BranchPoint, q: BranchPoint, ds: float, iterations: int = 12) -> BranchPoint:
     """The fold between p and q: regula falsi (Illinois) on the arclength for a zero of the tangent's speed
     component, keeping the extreme speed seen (one iteration: the linear estimate, corrected)."""
@@ -536,7 +592,7 @@ def _refine_fold(fol: _Follower, p: BranchPoint, q: BranchPoint, ds: float, iter
         if (b - a) < 1e-6 or abs(gm) < 1e-6:
             break
     return BranchPoint(best.speed_mph, best.sigma, best.arclength, 0.0, best.eigenvalues, best.shapes, "fold",
-                       best.tangent, best.jacobian)
+                       best.tangent, best.jacobian, best.residual)
 
 
 def _jump(fol: _Follower, br: Branch, jump_mph: float, targets) -> BranchPoint | None:

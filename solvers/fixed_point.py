@@ -13,7 +13,8 @@ iterate is never a verdict: stability is judged at the solution only (:class:`SL
 Schemes
 -------
 ``newton``
-    Damped Newton on F with the exact Jacobian (adjoint of the stacked frequency solves, see
+    From a far start, Anderson iterations (cheap, no Jacobian) to a residual of 0.02; then damped Newton on F with
+    the exact Jacobian (adjoint of the stacked frequency solves, see
     :meth:`railgen.solvers.statlin.EquivalentLinearization.log_jacobian`), an Armijo line search that also backs off
     from rms values beyond a gain table, and a Levenberg-Marquardt step when the Newton step does not descend (the
     gain tables are piecewise linear, so F has kinks).
@@ -149,6 +150,8 @@ def solve_fixed_point(problem, sigma0, scheme: str = "newton", *, tol: float | N
 
 def _residual(problem, x):
     """F(x) = log S(exp x) - x, or None beyond a table (the flag says so)."""
+    if not np.all(np.abs(x) < 50.0):
+        return None
     try:
         c = problem.computed_sigma(np.exp(x))
     except OutOfTableError:
@@ -158,9 +161,14 @@ def _residual(problem, x):
     return np.log(c) - x
 
 
-def _newton(problem, sigma0, tol, max_iterations) -> FixedPoint:
-    x = np.log(sigma0)
+def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
     history, hit_table = [], False
+    # a far start: cheap Anderson iterations (no Jacobian) until the residual is below ``warm``, then Newton
+    pre = _anderson(problem, sigma0, warm, 15) if warm else None
+    done = 0
+    if pre is not None and pre.converged:
+        sigma0, history, done = pre.sigma, list(pre.history), pre.iterations
+    x = np.log(sigma0)
     try:
         F, J = problem.log_jacobian(x)
     except OutOfTableError:
@@ -171,7 +179,7 @@ def _newton(problem, sigma0, tol, max_iterations) -> FixedPoint:
         res = float(np.max(np.abs(F)))
         history.append(res)
         if res < tol:
-            return FixedPoint(np.exp(x), True, it, res, history, "newton", hit_table, "converged")
+            return FixedPoint(np.exp(x), True, done + it, res, history, "newton", hit_table, "converged")
         f2 = float(F @ F)
         try:
             dx = np.linalg.solve(J, -F)
@@ -220,16 +228,16 @@ def _newton(problem, sigma0, tol, max_iterations) -> FixedPoint:
                     break
                 mu *= 10.0
         if accepted is None:
-            return FixedPoint(np.exp(x), False, it, res, history, "newton", hit_table,
+            return FixedPoint(np.exp(x), False, done + it, res, history, "newton", hit_table,
                               f"did not converge: no step reduces the residual {res:.3g}"
                               + (" (held back by a gain table's range)" if hit_table else ""))
         x = accepted
         try:
             F, J = problem.log_jacobian(x)
         except OutOfTableError:                      # the line search checked this point; only a race could fail
-            return FixedPoint(np.exp(x), False, it, res, history, "newton", True, "beyond a gain table")
+            return FixedPoint(np.exp(x), False, done + it, res, history, "newton", True, "beyond a gain table")
     res = float(np.max(np.abs(F)))
-    return FixedPoint(np.exp(x), res < tol, it, res, history, "newton", hit_table,
+    return FixedPoint(np.exp(x), res < tol, done + it, res, history, "newton", hit_table,
                       "converged" if res < tol else f"did not converge in {max_iterations} iterations (residual "
                       f"{res:.3g})")
 

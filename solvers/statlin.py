@@ -288,6 +288,16 @@ class EquivalentLinearization:
         affine = getattr(self, "_affine", None) is not None
         if cached is not None and cached[0] == key and affine:
             return cached[1]
+        if affine and len(used) == len(self.gain_owner):
+            # every gain moves: the blocks' sparse structure is the affine form's, only its values change with speed
+            tmpl = self._shared.get("dstack")
+            if tmpl is None or tmpl[0] != key:
+                tmpl = self._shared["dstack"] = (key, self._derivative_template())
+            (dq0, pq), (de0, pe) = tmpl[1]
+            dq, de = dq0.copy(), de0.copy()
+            dq.data, de.data = self._affine_jvals[pq], self._affine_jvals[pe]
+            self._dstack = (key, (dq, de))
+            return dq, de
         dM, dC, dK, dB0, dB1 = self.matrix_derivatives(gains)
         n = self.n
         blocks = [dK[used], dC[used]] + ([] if self.mass_is_constant else [dM[used]])
@@ -297,6 +307,34 @@ class EquivalentLinearization:
         if affine:
             self._dstack = (key, (dq, de))
         return dq, de
+
+    def _derivative_template(self):
+        """The sparse structure of dq = [dK dC (dM)] and de = [dB0 dB1] over all gains (rows gain j, equation a),
+        and for each stored entry the index of its value among the affine form's J nonzeros."""
+        from scipy.sparse import csr_matrix
+        st = self._affine_structure()
+        n, m = self.n, self.m
+        k = np.arange(len(st["j_rows"]))
+        c, a = np.divmod(st["j_rows"], n)                  # column of [M C K B0 B1], equation
+        j = st["j_cols"]
+        out = []
+        for blocks, width in ((((2 * n, 0), (n, n)) + (() if self.mass_is_constant else ((0, 2 * n),)),
+                               (2 if self.mass_is_constant else 3) * n),
+                              (((3 * n, 0), (3 * n + m, m)), 2 * m)):
+            rows, cols, idx = [], [], []
+            for start, offset in blocks:
+                size = n if start < 3 * n else m
+                sel = (c >= start) & (c < start + size)
+                rows.append(j[sel] * n + a[sel])
+                cols.append(c[sel] - start + offset)
+                idx.append(k[sel])
+            rows, cols, idx = np.concatenate(rows), np.concatenate(cols), np.concatenate(idx)
+            marker = csr_matrix((np.arange(1, len(idx) + 1, dtype=float), (rows, cols)),
+                                shape=(len(self.gain_owner) * n, width))
+            marker.sort_indices()
+            perm = idx[marker.data.astype(int) - 1]
+            out.append((csr_matrix((np.zeros(len(perm)), marker.indices, marker.indptr), shape=marker.shape), perm))
+        return out
 
     def log_jacobian(self, x, side: int = 0):
         """F(x) = log S(exp x) - x and its exact Jacobian dF/dx (``side``: the gains' derivative, see
@@ -513,6 +551,7 @@ class StatisticalLinearization(EquivalentLinearization):
         self.Zx, self.Zu = Zx.full(), Zu.full()
         self._eqlin = model.eqlin_stacked()
         self._form = model.eqlin_gain_form()
+        self._shared = {}                           # speed-independent caches shared with with_speed copies
         self._gain_plan = self._plan()
         self._set_speed(float(speed_mph))
 
@@ -536,6 +575,7 @@ class StatisticalLinearization(EquivalentLinearization):
             Jd = np.zeros((st["size"], st["n_gains"]))
             Jd[st["j_rows"], st["j_cols"]] = vals[nb:]
             self._affine = (b, Jd, st["shape"])
+            self._affine_jvals = vals[nb:]
             self.mass_is_constant = st["mass_is_constant"]
         else:
             self._affine = None
@@ -544,7 +584,12 @@ class StatisticalLinearization(EquivalentLinearization):
         """The nonzeros of the affine form (base, then J) at speed V.  The equations are c0 + c1 V + c2 / V in the
         speed (creep damping over V, spin and gyroscopic terms times V), which three evaluations of the form fix;
         checked at a fourth speed, else the form is called at every speed."""
-        coef = self.__dict__.get("_affine_speed")
+        shared = self._shared                       # one dict for the case and its with_speed copies
+        coef = shared.get("affine_speed")
+        if coef is None and "affine_first_speed" not in shared:
+            shared["affine_first_speed"] = V        # a single speed: call the form (the fit pays from the second)
+            base, J = self._form(self.p, V)
+            return np.concatenate([np.array(base.nonzeros()), np.array(J.nonzeros())])
         if coef is None:
             def at(v):
                 base, J = self._form(self.p, v)
@@ -557,7 +602,7 @@ class StatisticalLinearization(EquivalentLinearization):
             if not np.allclose(coef[0] + coef[1] * v4 + coef[2] / v4, check, rtol=1e-9,
                                atol=1e-12 * max(np.abs(check).max(), 1.0)):
                 coef = False
-            self._affine_speed = coef
+            shared["affine_speed"] = coef
         if coef is False:
             base, J = self._form(self.p, V)
             return np.concatenate([np.array(base.nonzeros()), np.array(J.nonzeros())])
@@ -697,12 +742,12 @@ class StatisticalLinearization(EquivalentLinearization):
         """Hardening-spring gains with the trapezoidal density (fixed parameter: the linear range), interpolated
         linearly in log sigma in tables of quadratures (4.17) made once per spring
         (:func:`railgen.solvers.describing.trapezoidal_hardening_table`)."""
-        tabs = self.__dict__.get("_hard_tabs")
+        tabs = self._shared.get("hard_tabs")
         if tabs is None:
             rows = [trapezoidal_hardening_table(float(k1), float(k2), float(d))
                     for k1, k2, d in self._gain_plan["hard"][:, 2:]]
-            tabs = self._hard_tabs = (np.array([r[0][0] for r in rows]), np.array([r[0][1] - r[0][0] for r in rows]),
-                                      np.array([r[1] for r in rows]))
+            tabs = self._shared["hard_tabs"] = (np.array([r[0][0] for r in rows]),
+                                                np.array([r[0][1] - r[0][0] for r in rows]), np.array([r[1] for r in rows]))
         lg0, dlg, vals = tabs
         t = (np.log(sigma) - lg0) / dlg
         if np.any(~(t >= 0)) or np.any(t > vals.shape[1] - 1):
