@@ -42,11 +42,11 @@ speed (tested).
 """
 from __future__ import annotations
 
-import enum
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .fixed_point import ValueEnum
 from .parallel import cached_model, run_cases
 from .simulate import simulate, simulate_varying_speed
 from .sweep import speed_range
@@ -55,7 +55,7 @@ __all__ = ["MotionVerdict", "MotionJudgement", "judge_motion", "cycles", "Huntin
            "RampOutcome", "BifurcationDiagram", "ramp_bifurcation"]
 
 
-class MotionVerdict(str, enum.Enum):
+class MotionVerdict(ValueEnum):
     """What a motion does over the judged window."""
 
     decaying = "decaying"
@@ -377,7 +377,7 @@ def hunting_speed(model, geometry, speeds_mph, initial_excursion: float = 0.2, d
 
 
 # --- the ramping method -----------------------------------------------------------------------------------------
-class RampOutcome(str, enum.Enum):
+class RampOutcome(ValueEnum):
     """How a ramp ended."""
 
     critical_speed = "critical_speed"            # the limit cycle disappeared within the ramp

@@ -33,18 +33,18 @@ its folds.
 """
 from __future__ import annotations
 
-import enum
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .fixed_point import ValueEnum
 from .track import MPH
 
-__all__ = ["OrbitStatus", "BranchEnd", "PeriodMap", "PeriodicOrbit", "OrbitBranch", "shoot", "continue_orbits",
+__all__ = ["OrbitStatus", "OrbitBranchEnd", "PeriodMap", "PeriodicOrbit", "OrbitBranch", "shoot", "continue_orbits",
            "orbit_branch"]
 
 
-class OrbitStatus(str, enum.Enum):
+class OrbitStatus(ValueEnum):
     """How a shooting solve ended."""
 
     converged = "converged"
@@ -54,7 +54,7 @@ class OrbitStatus(str, enum.Enum):
     diverged = "diverged"                # the trajectory blew up
 
 
-class BranchEnd(str, enum.Enum):
+class OrbitBranchEnd(ValueEnum):
     """Why a continuation stopped."""
 
     reached_stop = "reached_stop"        # the branch reached the stop speed
@@ -131,7 +131,7 @@ class OrbitBranch:
     fold_speed_mph : float or None
         The speed of the first fold found (the lowest speed of a limit cycle on a branch continued downwards from
         a stable orbit: the nonlinear critical speed); None without a fold.
-    end : BranchEnd
+    end : OrbitBranchEnd
     lowest_speed_mph : float
         The lowest speed reached by the branch (with ``end == corrector_failed`` the branch ends there).
     table : list of dict
@@ -143,7 +143,7 @@ class OrbitBranch:
     method: str
     orbits: list = field(repr=False)
     fold_speed_mph: float | None
-    end: BranchEnd
+    end: OrbitBranchEnd
     lowest_speed_mph: float
     table: list = field(repr=False)
 
@@ -609,13 +609,13 @@ def continue_orbits(period_map: PeriodMap, orbit: PeriodicOrbit, stop_mph: float
     if t[n] * direction < 0:
         t = -t
     orbits, ys, h = [orbit], [y], float(step)
-    fold, end, after = None, BranchEnd.max_points, 0
+    fold, end, after = None, OrbitBranchEnd.max_points, 0
     while len(orbits) < max_points:
         got = _correct(pm, y + h * t, t, s, orbits[-1].period_s, tol, fam)
         if got is None:
             h /= 2
             if h < min_step:
-                end = BranchEnd.corrector_failed
+                end = OrbitBranchEnd.corrector_failed
                 break
             continue
         y_new, ret_new, iters, res = got
@@ -632,13 +632,13 @@ def continue_orbits(period_map: PeriodMap, orbit: PeriodicOrbit, stop_mph: float
         if fold is not None:
             after += 1
             if after >= points_after_fold:
-                end = BranchEnd.fold
+                end = OrbitBranchEnd.fold
                 break
         if (y[n] - stop_mph) * direction >= 0:
-            end = BranchEnd.reached_stop
+            end = OrbitBranchEnd.reached_stop
             break
         if _size(ret_new, s) < min_amplitude:
-            end = BranchEnd.vanished
+            end = OrbitBranchEnd.vanished
             break
     table = []
     for o in orbits:

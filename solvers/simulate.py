@@ -79,6 +79,17 @@ def _indices(model):
     return n, lateral, bolsters
 
 
+def _checked_geometry(model, geometry) -> np.ndarray:
+    """The wheel/rail table as a float array of the model's shape (its excursion grid by its geometry columns)."""
+    geometry = np.asarray(geometry, dtype=float)
+    grid = model.geometry_grid()
+    if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
+        raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
+                         f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
+                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
+    return geometry
+
+
 def _step_function(model, p, V, table, dt, flange):
     """One RK4 step (half steps on the flange) with the centreplate Coulomb friction as a stick/slip constraint.
 
@@ -297,12 +308,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     """
     if not speed_mph > 0 or not duration_s > 0 or not dt > 0:
         raise ValueError("speed, duration and step must be positive")
-    geometry = np.asarray(geometry, dtype=float)
+    geometry = _checked_geometry(model, geometry)
     grid = model.geometry_grid()
-    if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
-        raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
-                         f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
-                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
     cls = None if track is None else (track if hasattr(track, "A_a") else track_class(track))
     V = speed_mph * MPH
     p = model.parameters(**(parameters or {}))
@@ -405,12 +412,8 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, dt: fl
         raise ValueError("duration_s and dt must be positive")
     if int(save_every) < 1:
         raise ValueError(f"save_every must be a positive integer, got {save_every}")
-    geometry = np.asarray(geometry, dtype=float)
+    geometry = _checked_geometry(model, geometry)
     grid = model.geometry_grid()
-    if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
-        raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
-                         f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
-                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
     n_steps = int(round(duration_s / dt))
     t = np.arange(n_steps + 1) * dt
     mid = t[:-1] + dt / 2

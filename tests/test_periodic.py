@@ -21,7 +21,7 @@ from railgen.derivation.generate import generate
 from railgen.description import parse_description
 from railgen.models import load_model
 from railgen.solvers.hunting import RampOutcome, ramp_bifurcation
-from railgen.solvers.periodic import BranchEnd, OrbitStatus, PeriodMap, continue_orbits, shoot
+from railgen.solvers.periodic import OrbitBranchEnd, OrbitStatus, PeriodMap, continue_orbits, shoot
 from railgen.solvers.simulate import geometry_from_spec, linear_geometry_table, simulate
 from railgen.solvers.track import MPH
 
@@ -51,7 +51,7 @@ def test_shooting_and_continuation_find_the_exact_fold_of_a_normal_form():
     assert abs(o.multipliers[0]) == pytest.approx(np.exp(4 * r_outer ** 2 * (1 - r_outer ** 2)), rel=1e-3)
     assert o.stable
     b = continue_orbits(pm, o, 8.0, step=0.3)
-    assert b.end is BranchEnd.fold
+    assert b.end is OrbitBranchEnd.fold
     assert b.fold_speed_mph == pytest.approx(9.0, abs=1e-4)
     for orb in b.orbits:          # both branches on the exact curve mu = r^4 - 2 r^2, stable outside r = 1
         r = orb.amplitudes["x1"]
@@ -155,7 +155,7 @@ def test_dead_band_branch_ends_at_the_critical_speed_inside_the_clearance(deadba
     xs, T = pm.settle(x0, v0 + 2.0, 30.0)
     o = shoot(pm, xs, T, v0 + 2.0)
     b = continue_orbits(pm, o, v0 - 5.0, step=1.0, max_step=3.0)
-    assert b.end is BranchEnd.vanished and b.fold_speed_mph is None
+    assert b.end is OrbitBranchEnd.vanished and b.fold_speed_mph is None
     assert b.lowest_speed_mph == pytest.approx(v0, abs=1e-3)
     assert b.orbits[-1].frequency_hz == pytest.approx(f0, rel=1e-3)
     strokes = [orb.amplitudes["lateral_stroke_1"] for orb in b.orbits]
