@@ -251,7 +251,9 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         from .solvers.studies import sweep_curves
         c = {model.name: sweep_curves(sw)}
         written = save_figure(plot_tracked_modes(sw), args.plot, "tracked_modes")
-        written += save_figure(plot_sl_branch(sw), args.plot, "sl_branch")
+        for group in dict.fromkeys(z.rsplit("_", 1)[0] for z in sw.rms):          # excursion, lateral_stroke, ...
+            names = [z for z in sw.rms if z.rsplit("_", 1)[0] == group]
+            written += save_figure(plot_sl_branch(sw, names=names), args.plot, f"sl_branch_{group}")
         written += plot_root_locus(c, args.plot)
         if c[model.name]["mode_shape"]:
             written += plot_mode_shape(c[model.name]["mode_shape"], args.plot)

@@ -136,7 +136,9 @@ def plot_sl_branch(sweep, ax=None, names=None):
     if c:
         ax.axvline(c["speed_mph"], color="r", ls="--", lw=1, label=f"critical {c['speed_mph']:.2f} mph ({c['kind']})")
     ax.set_xlabel("speed [mph]")
-    ax.set_ylabel("rms [in]")
+    unit = {"excursion": "in", "lateral_stroke": "in", "yaw_stroke": "rad", "bolster_yaw_rate": "rad/s"}
+    group = (names or ["excursion_1"])[0].rsplit("_", 1)[0]
+    ax.set_ylabel(f"rms [{unit.get(group, '')}]")
     ax.set_title("SL branch (solid: stable equivalent system, dashed: unstable)")
     ax.legend(fontsize=7)
     return ax

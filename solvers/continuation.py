@@ -178,14 +178,12 @@ class Branch:
 
     def refine_fold(self, k: int) -> BranchPoint:
         """Locate the fold at point ``k`` (``kind == "fold"``) precisely, replacing the estimate; returns it."""
-        f = self.points[k]
         p, q = self.points[k - 1], self.points[k + 1]
         fine = _refine_fold(self._follower, p, q, q.arclength - p.arclength)
         fine = replace(fine, arclength=min(max(fine.arclength, p.arclength), q.arclength))
         self.points[k] = fine
         self.folds = [replace(fd, speed_mph=fine.speed_mph, stable=fine.stable, sigma=fine.sigma)
                       if fd.point == k else fd for fd in self.folds]
-        del f
         return fine
 
     def point_between(self, k: int, s: float) -> BranchPoint:

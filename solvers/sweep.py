@@ -187,7 +187,6 @@ def _natural_sweep(sl0, speeds, inputs) -> StabilitySweep:
         if fp.converged:
             sigma = fp.sigma
         pts.append((v, res))
-    names = sl0.coordinate_names
     status = [str(r.status) for _, r in pts]
     ld = [({k: r.least_damped[k] for k in ("real", "imag", "damping_ratio", "frequency_hz")} | {"mode": None})
           if r.converged else _empty_ld() for _, r in pts]
@@ -195,14 +194,13 @@ def _natural_sweep(sl0, speeds, inputs) -> StabilitySweep:
         row["status"] = s
     rms = {z: [r.rms.get(z) for _, r in pts] for z in sl0.z_names}
     crit = None
-    for (v0, r0), (v1, r1) in zip(pts, pts[1:]):
+    for (_, r0), (v1, r1) in zip(pts, pts[1:]):
         if r0.status == SLStatus.STABLE and r1.status != SLStatus.STABLE:
             crit = {"speed_mph": v1, "kind": "grid", "mode": None, "frequency_hz": None,
                     "note": "the iteration schemes give the first speed of the grid without a stable solution"}
             break
     eig = [np.asarray(r.eigenvalues) if r.converged else None for _, r in pts]
     shapes = [r.least_damped.get("mode_shape") if r.converged else None for _, r in pts]
-    del names
     resid = [float(r.residual) if r.converged else None for _, r in pts]
     return StabilitySweep(inputs, speeds, status, ld, {}, rms, None if crit is None else crit["speed_mph"], resid,
                           crit, [], {}, [], eig, shapes)

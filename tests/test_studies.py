@@ -281,3 +281,7 @@ def test_plot_option_of_the_analysis_commands(tmp_path):
         r = _railgen(*args, "--plot", str(tmp_path))
         assert r.returncode == 0, r.stderr
         assert (tmp_path / f"{stem}.png").stat().st_size > 1000 and (tmp_path / f"{stem}.svg").exists()
+    # the stability figures: the tracked modes through zero and the rms of every input along the branch
+    for stem in ("tracked_modes", "sl_branch_excursion", "sl_branch_lateral_stroke", "sl_branch_yaw_stroke",
+                 "sl_branch_bolster_yaw_rate"):
+        assert (tmp_path / f"{stem}.png").stat().st_size > 1000
