@@ -77,8 +77,9 @@ def plot_tracked_modes(sweep, axes=None, modes=None):
         _, axes = plt.subplots(2, 1, figsize=(7, 6.5), sharex=True)
     a1, a2 = axes
     b = sweep.branch
-    names = modes or [k for k in b.get("modes", {}) if k.startswith("kinematic") or k.startswith("carbody")
-                      or (k.startswith("truck") and ("lateral" in k or "yaw" in k))]
+    # default: the kinematic modes and every body mode that comes within 5 1/s of the axis (the lightly damped)
+    names = modes or [k for k, m in b.get("modes", {}).items() if k.startswith("kinematic") or
+                      ((k.startswith("carbody") or k.startswith("truck")) and max(m["real"]) > -5.0)]
     v = np.array(b.get("speed_mph", []), float)
     for name in names:
         m = b["modes"][name]
