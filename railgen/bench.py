@@ -9,9 +9,10 @@ complex solve per frequency in a Python loop and a damped fixed point sigma <- (
 point oscillates on this model and never converges); for the branch, the sweep of the previous release (Anderson at
 each speed from the previous solution, Brent between the last stable and the first failed speed), which does not
 follow folds, track modes or locate a crossing, so the ratio prices what the branch adds.
-``simulate_half_100s_s``: 100 s of the nonlinear half carbody at 40 mph (compiled rhs, RK4 in CasADi);
-its baseline lambdifies the sympy equations and runs scipy's ``solve_ivp`` for at most 20 s of wall time, scaled to
-100 s from the simulated time it reached (a lower bound: it slows down further wherever the centreplate sticks).  Times are the best of a few repeats, in seconds.
+``simulate_half_100s_s``: 100 s of the nonlinear half carbody at 40 mph (the RK4 step with flange half steps and
+centreplate stick/slip compiled to C, run in chunks of a CasADi mapaccum); its baseline runs the same step
+interpreted, one call per step from a Python loop, for the same 100 s, and must give the same traces
+(``simulate_same_result``).  Times are the best of a few repeats, in seconds.
 """
 from __future__ import annotations
 
@@ -82,74 +83,6 @@ def baseline_sweep(model, speeds, max_iterations=60):
     return None
 
 
-class _OutOfTime(Exception):
-    pass
-
-
-def baseline_simulation(duration_s: float = 100.0, speed_mph: float = 40.0, seed: int = 1, budget_s: float = 20.0):
-    """The simulation the straightforward way: the assembled sympy equations lambdified to numpy and integrated by
-    scipy's ``solve_ivp`` (RK45), with the same geometry table and track realization.
-
-    Returns (seconds taken for the integration, simulated seconds reached).  The centreplate's sign() makes the
-    adaptive integrator crawl where the bolster sticks, so the run stops at ``budget_s`` of wall time; the time for
-    the whole duration is then at least budget * duration / reached (a lower bound).
-    """
-    import sympy as sp
-    from scipy.integrate import solve_ivp
-
-    from .derivation.vehicle import GEOMETRY_COLUMNS, assemble
-    from .description import default_description
-    from .models import load_model
-    from .solvers.simulate import linear_geometry_table
-    from .solvers.track import MPH, axle_inputs, synthesize_alignment, track_class
-
-    t0 = time.perf_counter()
-    vm = assemble(default_description(), "half")
-    n, m = len(vm.coordinates), len(vm.track)
-    res = sp.Matrix(vm.residuals)
-    Mdiag = [sp.diff(r, a) for r, a in zip(vm.residuals, vm.accelerations)]
-    forces = res.subs({a: 0 for a in vm.accelerations})
-    args = (*vm.coordinates, *vm.rates, *vm.track, *vm.track_rates, *vm.parameters, vm.V, *vm.geometry)
-    f_num = sp.lambdify(args, list(forces), "numpy")
-    M_num = sp.lambdify(args, Mdiag, "numpy")
-    model = load_model("sdp40_half_thesis")
-    table = linear_geometry_table(model, 0.1, 2.5, 0.04)
-    grid = model.geometry_grid()
-    V = speed_mph * MPH
-    p = model.parameters()
-    tau = np.array(model.delays(p, V)).ravel()
-    lead = 50.0 + V / 12 * tau.max()
-    real = synthesize_alignment(lead + V / 12 * (duration_s + 1) + 10, 0.25, track_class(6), seed)
-    lat = [vm.coordinate_names.index(f"y_w{i}") for i in range(1, m + 1)]
-
-    t_start = [0.0]
-    reached = [0.0]
-
-    def rhs(t, x):
-        if time.perf_counter() - t_start[0] > budget_s:
-            raise _OutOfTime
-        reached[0] = max(reached[0], t)
-        u, ud = axle_inputs(real, V, tau, [t], lead_ft=lead)
-        geo = []
-        for i in range(m):
-            dy = x[lat[i]] - u[0, i]
-            vals = [np.interp(dy, grid, table[:, c]) for c in range(len(GEOMETRY_COLUMNS))]
-            k = min(max(np.searchsorted(grid, dy) - 1, 0), len(grid) - 2)
-            slope = (table[k + 1, 4] - table[k, 4]) / (grid[k + 1] - grid[k])
-            geo += vals + [slope]
-        a = (*x[:n], *x[n:], *u[0], *ud[0], *p, V, *geo)
-        return np.concatenate([x[n:], -np.array(f_num(*a), float) / np.array(M_num(*a), float)])
-
-    del t0
-    t_start[0] = time.perf_counter()
-    try:
-        solve_ivp(rhs, (0.0, duration_s), np.zeros(2 * n), method="RK45", rtol=1e-6, atol=1e-9, max_step=0.01)
-        reached[0] = duration_s
-    except _OutOfTime:
-        pass
-    return time.perf_counter() - t_start[0], reached[0]
-
-
 def _best(f, repeat):
     best, out = np.inf, None
     for _ in range(repeat):
@@ -159,8 +92,20 @@ def _best(f, repeat):
     return best, out
 
 
-def run_benchmarks(repeat: int = 3, simulation_budget_s: float = 20.0) -> dict:
-    """Run the benchmarks; returns the DESIGN/issue keys with seconds, baselines and ratios."""
+def run_benchmarks(repeat: int = 3, simulation_s: float = 100.0) -> dict:
+    """Run the benchmarks; returns the keys of :data:`BENCH_KEYS` with seconds, baselines and ratios.
+
+    Parameters
+    ----------
+    repeat : int
+        Repeats of each timing (the best is kept).
+    simulation_s : float
+        Simulated seconds of the simulation benchmark (100 by default; the quick run uses 10).
+
+    Returns
+    -------
+    dict
+    """
     from .models import load_model
     from .solvers.statlin import statlin
     from .solvers.sweep import stability_sweep
@@ -184,10 +129,12 @@ def run_benchmarks(repeat: int = 3, simulation_budget_s: float = 20.0) -> dict:
     from .solvers.simulate import linear_geometry_table, simulate
     table = linear_geometry_table(half, 0.1, 2.5, 0.04)
     half.compiled_rhs()                                   # build output, made once and cached (not timed)
-    out["simulate_half_100s_s"], _ = _best(lambda: simulate(half, table, 40, 6, 100.0, seed=1), 1)
-    taken, reached = baseline_simulation(100.0, budget_s=simulation_budget_s)
-    out["baseline_simulate_half_100s_s"] = taken * 100.0 / max(reached, 1e-9)
-    out["baseline_simulate_half_100s_reached_s"] = reached      # < 100: the baseline is a lower bound
+    simulate(half, table, 40, 6, 1.0, seed=1)             # the compiled step, likewise
+    out["simulate_half_100s_s"], fast = _best(lambda: simulate(half, table, 40, 6, simulation_s, seed=1), 1)
+    out["baseline_simulate_half_100s_s"], slow = _best(
+        lambda: simulate(half, table, 40, 6, simulation_s, seed=1, method="rk4_python"), 1)
+    out["simulated_s"] = simulation_s
+    out["simulate_same_result"] = bool(all(np.array_equal(fast.z[k], slow.z[k]) for k in fast.z))
     for key in BENCH_KEYS:
         out[f"ratio_{key}"] = out[f"baseline_{key}"] / out[key]
     return out

@@ -115,12 +115,16 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_models(args: argparse.Namespace) -> int:
-    from .models import check_model, generated_dir, list_models
-
     from pathlib import Path
+
+    from .models import ModelError, check_model, generated_dir, list_models
     folder = Path(args.dir) if args.dir else generated_dir()
     rows = []
-    for m in list_models(folder):
+    try:
+        manifests = list_models(folder)
+    except ModelError as exc:
+        raise CLIError(str(exc)) from None
+    for m in manifests:
         problems = check_model(m, folder / m["model"])
         rows.append({"model": m["model"], "vehicle": m["vehicle"], "variant": m["variant"], "level": m["level"],
                      "equations": m.get("level_equations"), "states": len(m["states"]),
@@ -383,7 +387,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import run_benchmarks
 
-    r = run_benchmarks(repeat=1, simulation_budget_s=2.0) if args.quick else run_benchmarks()
+    r = run_benchmarks(repeat=1, simulation_s=10.0) if args.quick else run_benchmarks()
     if args.json:
         print(json.dumps(_json_safe(r), indent=2))
     else:
@@ -427,6 +431,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``railgen`` command."""
     p = argparse.ArgumentParser(prog="railgen", description="Nonlinear rail vehicle lateral dynamics after "
                                 "Arslan (MIT 1980): derived equations, generated models, statistical linearization.")
+    from . import __version__
+    p.add_argument("--version", action="version", version=f"railgen {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     e = sub.add_parser("equations", help="print the wheelset equations of a simplification level, or compare two",
@@ -496,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     be = sub.add_parser("bench", help="benchmarks, each against its straightforward baseline in the same run")
     be.add_argument("--json", action="store_true")
-    be.add_argument("--quick", action="store_true", help="one repeat and a 2 s budget for the slow baseline")
+    be.add_argument("--quick", action="store_true", help="one repeat, and 10 s of simulation instead of 100")
     be.set_defaults(func=_cmd_bench)
 
     from ._cli_studies import add_parsers
@@ -521,6 +527,20 @@ def main(argv: list[str] | None = None) -> int:
     except CLIError as exc:
         print(f"railgen {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except (ValueError, OSError) as exc:
+        # what a command did not turn into a CLIError is still the user's input (a file, a number, a spec): one
+        # line, not a traceback (RAILGEN_DEBUG=1 shows the traceback)
+        import os
+        if os.environ.get("RAILGEN_DEBUG"):
+            raise
+        print(f"railgen {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        from .models import ModelError
+        if isinstance(exc, ModelError):
+            print(f"railgen {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

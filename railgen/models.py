@@ -230,20 +230,19 @@ def compile_function(f, key: str):
     lib = folder / f"{f.name()}.so"
     if not lib.exists():
         folder.mkdir(parents=True, exist_ok=True)
-        src = f"{f.name()}.c"
+        src = f"{f.name()}_p{os.getpid()}.c"
         gen = ca.CodeGenerator(src, {"with_header": False})
         gen.add(f)
-        cwd = os.getcwd()
         try:
-            os.chdir(folder)
-            gen.generate()
+            # written into the cache folder by its path and compiled there (no change of the process's directory,
+            # which other threads share)
+            gen.generate(str(folder) + os.sep)
             tmp = f"{f.name()}.{os.getpid()}.so"
-            subprocess.run([cc, "-O2", "-fPIC", "-shared", src, "-o", tmp], check=True, capture_output=True)
-            os.replace(tmp, lib.name)
+            subprocess.run([cc, "-O2", "-fPIC", "-shared", src, "-o", tmp], check=True, capture_output=True,
+                           cwd=folder)
+            os.replace(folder / tmp, lib)
         except (subprocess.CalledProcessError, OSError):
             return f
-        finally:
-            os.chdir(cwd)
     return ca.external(f.name(), str(lib))
 
 
@@ -260,6 +259,9 @@ def _read_manifest(folder: Path) -> dict:
 def list_models(folder: Path | None = None) -> list[dict]:
     """Manifests of the models in ``folder`` (default: the package's generated/)."""
     folder = Path(folder) if folder else generated_dir()
+    if not folder.is_dir():
+        raise ModelError(f"{folder}: no such folder of generated models (generate some with: railgen generate --out "
+                         f"{folder})")
     out = []
     for sub in sorted(p for p in folder.iterdir() if p.is_dir() and (p / "manifest.json").exists()):
         out.append(_read_manifest(sub))

@@ -79,6 +79,22 @@ def _indices(model):
     return n, lateral, bolsters
 
 
+def _check_memory(model, n_steps: int, duration_s: float, dt: float) -> None:
+    """Refuse a run whose traces (every state and input at every step, as the integration keeps them) would not fit
+    in half the machine's memory, saying how much it would need."""
+    import os
+    n, m = len(model.states), len(model.manifest["inputs"])
+    need = 8.0 * (n_steps + 1) * (n + 10 * m + 8)           # states, the inputs at the RK4 stages, times
+    try:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):         # not a POSIX machine: 8 GiB as a guess
+        have = 8 * 2**30
+    if need > 0.5 * have:
+        raise ValueError(f"duration_s = {duration_s:g} s at dt = {dt:g} s is {n_steps:.3g} steps, whose traces need "
+                         f"about {need / 2**30:.3g} GiB (this machine has {have / 2**30:.3g} GiB): shorten the run, "
+                         "or run several shorter ones (seeds) and pool their statistics")
+
+
 def _checked_geometry(model, geometry) -> np.ndarray:
     """The wheel/rail table as a float array of the model's shape (its excursion grid by its geometry columns)."""
     geometry = np.asarray(geometry, dtype=float)
@@ -222,6 +238,30 @@ def _compiled_step(model, p, V, geometry, dt, flange_clearance):
     return compile_function(flat, _step_key(model, p, geometry, dt, flange_clearance))
 
 
+def _interpreted_step(model, p, V, geometry, dt, flange_clearance):
+    """The step of :func:`_compiled_step`, not compiled (CasADi's virtual machine)."""
+    import casadi as ca
+    step = _step_function(model, p, V, geometry, dt, flange_clearance)
+    m = len(model.manifest["inputs"]) // 2
+    x_sym = ca.MX.sym("x", step.size1_in(0))
+    u_flat = ca.MX.sym("uf", 2 * m * 5)
+    v_sym = ca.MX.sym("V")
+    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
+    return ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
+
+
+def _run_steps_python(flat, x_init, Ustack, speeds_in_s):
+    """:func:`_run_steps` the straightforward way: one call of the step per step from Python."""
+    n_steps = len(speeds_in_s)
+    X, S = np.zeros((len(x_init), n_steps)), np.zeros(n_steps)
+    xk = x_init
+    for k in range(n_steps):
+        xn, st = flat(xk, Ustack[:, k], speeds_in_s[k])
+        xk = np.array(xn).ravel()
+        X[:, k], S[k] = xk, float(st)
+    return X, S
+
+
 def _step_key(model, p, geometry, dt, flange_clearance) -> str:
     """The cache key of a compiled step: this case's numbers (not the speed: an input of the step), the model's rhs
     and the step's own code (a changed step never reuses a library built from an older one)."""
@@ -292,10 +332,12 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
         Overrides of the model parameters.
     x0 : array_like, optional
         Initial state (default: at rest).
-    method : {"rk4", "cvodes"}
-        Fixed-step RK4 with flange refinement and centreplate stick/slip (default), or CVODES (adaptive; ``dt`` is
-        then the output interval).  CVODES is for models without Coulomb friction: the ideal friction's jump makes
-        an adaptive integrator stall where the bolster sticks.
+    method : {"rk4", "rk4_python", "cvodes"}
+        Fixed-step RK4 with flange refinement and centreplate stick/slip (default: the step compiled to C, run in
+        chunks of a CasADi mapaccum); ``rk4_python``, the same step interpreted and called once per step from a
+        Python loop (the benchmark's baseline: the same work done the straightforward way); or CVODES (adaptive;
+        ``dt`` is then the output interval).  CVODES is for models without Coulomb friction: the ideal friction's
+        jump makes an adaptive integrator stall where the bolster sticks.
 
     Returns
     -------
@@ -315,6 +357,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     p = model.parameters(**(parameters or {}))
     tau = np.array(model.delays(p, V)).ravel()
     n_steps = int(round(duration_s / dt))
+    _check_memory(model, n_steps, duration_s, dt)
     t = np.arange(n_steps + 1) * dt
     lead = 50.0 + V / 12 * tau.max()
     # the realization depends on the seed only (not on the step): 0.25 ft samples, read by linear interpolation
@@ -333,6 +376,9 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
     if method == "rk4":
         flat = _compiled_step(model, p, V, geometry, dt, flange_clearance)
         X, S = _run_steps(flat, x_init, Ustack, np.full(n_steps, V))
+    elif method == "rk4_python":
+        flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance)
+        X, S = _run_steps_python(flat, x_init, Ustack, np.full(n_steps, V))
     elif method == "cvodes":
         if any(i["kind"] == "coulomb" for i in model.manifest["nonlinear_elements"].values()):
             raise ValueError("method 'cvodes' needs a model without Coulomb friction (the ideal friction's jump "
@@ -346,7 +392,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track: int = 6, duration_
             raise ValueError(f"the integration diverged (CVODES: {str(exc).splitlines()[-1]})") from None
         S = np.zeros(n_steps)
     else:
-        raise ValueError(f"unknown integration method {method!r}; known: rk4, cvodes")
+        raise ValueError(f"unknown integration method {method!r}; known: rk4, rk4_python, cvodes")
     X = np.hstack([x_init[:, None], np.array(X)])
     blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
     if np.any(blown):
@@ -415,6 +461,7 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, dt: fl
     geometry = _checked_geometry(model, geometry)
     grid = model.geometry_grid()
     n_steps = int(round(duration_s / dt))
+    _check_memory(model, n_steps, duration_s, dt)
     t = np.arange(n_steps + 1) * dt
     mid = t[:-1] + dt / 2
     v_steps = np.asarray(speed_mph(mid) if callable(speed_mph) else speed_mph, dtype=float).ravel()
@@ -498,7 +545,11 @@ def geometry_from_spec(model, spec: str) -> tuple[np.ndarray, str]:
     if spec.startswith("pair:"):
         return _profile_pair(model, spec)
     if spec.startswith("conical:"):
-        lam = float(spec.split(":", 1)[1])
+        try:
+            lam = float(spec.split(":", 1)[1])
+        except ValueError:
+            raise ValueError(f"profile {spec!r}: expected conical:LAMBDA with LAMBDA a number (the conicity)") \
+                from None
         return linear_geometry_table(model, lam, 0.0, lam), spec
     if spec.startswith("linear:"):
         try:

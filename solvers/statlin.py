@@ -869,6 +869,8 @@ def statlin(model, profile="heumann", pdf="gaussian", speed_mph=40.0, track_clas
     StatlinResult
         With ``status`` (:class:`SLStatus`); ``branch`` says how the speed was reached.
     """
+    if start_mph is not None and not start_mph > 0:
+        raise ValueError(f"start_mph must be a positive speed (where the branch starts), got {start_mph}")
     sl = StatisticalLinearization(model, profile, pdf, speed_mph, track_class, grid, **options)
     if start_mph is None or speed_mph <= start_mph or sl.scheme != "newton":
         return sl.solve()

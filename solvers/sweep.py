@@ -164,6 +164,8 @@ def stability_sweep(model, speeds_mph, profile="heumann", pdf="gaussian", track_
     StabilitySweep
     """
     speeds = speed_range(speeds_mph)
+    if start_mph is not None and not start_mph > 0:
+        raise ValueError(f"start_mph must be a positive speed (where the branch starts), got {start_mph}")
     start = speeds[0] if start_mph is None else min(float(start_mph), speeds[0])
     sl0 = StatisticalLinearization(model, profile, pdf, start, track_class, grid, **options)
     inputs = {"model": model.name, "profile": sl0.profile, "pdf": pdf, "track_class": sl0.track.number,

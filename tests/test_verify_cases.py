@@ -64,3 +64,5 @@ def test_bench_reports_every_key_with_its_baseline(capsys):
     assert "critical_speed_continuation_s" in BENCH_KEYS
     for key in BENCH_KEYS:
         assert out[key] > 0 and out[f"baseline_{key}"] > 0
+    # the simulation's baseline is the same work: the same step, called from Python, the same traces
+    assert out["simulate_same_result"] is True and out["simulated_s"] == 10.0
