@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_study", "save_figure", "plot_statlin_psd", "plot_tracked_modes", "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
+__all__ = ["plot_study", "save_figure", "unit_of", "plot_statlin_psd", "plot_tracked_modes", "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
            "plot_psd_comparison", "plot_pdf_comparison", "plot_acceleration_psd", "plot_effective_conicity",
            "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo"]
 
@@ -50,7 +50,8 @@ def plot_statlin_psd(result, names=None, ax=None):
     for k in (names or [n for n in result.psd if n.startswith("excursion")]):
         ax.loglog(result.frequencies_hz, result.psd[k], label=k)
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("PSD [unit^2/Hz]")
+    u = unit_of((names or ["excursion_1"])[0])
+    ax.set_ylabel(f"PSD [{u}^2/Hz]")
     ax.set_title(f"{result.inputs.get('model', '')} {result.inputs.get('speed_mph', '')} mph, "
                  f"{result.inputs.get('pdf')} ({result.status})")
     ax.legend()
@@ -137,12 +138,17 @@ def plot_sl_branch(sweep, ax=None, names=None):
     if c:
         ax.axvline(c["speed_mph"], color="r", ls="--", lw=1, label=f"critical {c['speed_mph']:.2f} mph ({c['kind']})")
     ax.set_xlabel("speed [mph]")
-    unit = {"excursion": "in", "lateral_stroke": "in", "yaw_stroke": "rad", "bolster_yaw_rate": "rad/s"}
-    group = (names or ["excursion_1"])[0].rsplit("_", 1)[0]
-    ax.set_ylabel(f"rms [{unit.get(group, '')}]")
+    ax.set_ylabel(f"rms [{unit_of((names or ['excursion_1'])[0])}]")
     ax.set_title("SL branch (solid: stable equivalent system, dashed: unstable)")
     ax.legend(fontsize=7)
     return ax
+
+
+def unit_of(name: str) -> str:
+    """The unit of a nonlinearity input or simulated quantity by its name (DESIGN.md names; railgen's internal
+    units): excursions and lateral strokes in, yaw strokes rad, the bolster yaw rate rad/s."""
+    kind = name.rsplit("_", 1)[0] if name[-1:].isdigit() else name
+    return {"excursion": "in", "lateral_stroke": "in", "yaw_stroke": "rad", "bolster_yaw_rate": "rad/s"}.get(kind, "-")
 
 
 def _nan(v):
@@ -175,7 +181,7 @@ def plot_least_damped(sweeps: dict, folder, stem="least_damped_mode", title="") 
         if crit:
             a1.axvline(crit, color=line.get_color(), ls="--", lw=0.8)
     a1.axhline(0.0, color="k", lw=0.5)
-    a1.set_ylabel("damping ratio")
+    a1.set_ylabel("damping ratio [-]")
     a2.set_ylabel("frequency [Hz]")
     a2.set_xlabel("speed [mph]")
     a1.legend(fontsize=7)
@@ -215,8 +221,9 @@ def plot_mode_shape(shape: dict, folder, stem="mode_shape", title="") -> list:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     a1.bar(names, mag)
     a2.bar(names, ph, color="C1")
-    a1.set_ylabel("magnitude (largest = 1)")
+    a1.set_ylabel("magnitude [-] (largest = 1)")
     a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("degree of freedom [in or rad]")
     a2.tick_params(axis="x", rotation=60)
     a1.set_title(title or "least damped mode shape")
     return _save(fig, folder, stem)
@@ -240,6 +247,7 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
                 ax.plot(t.sigma, t.gains[:, j], ls, label=f"{p} {pdf}")
         ax.set_title(col)
         ax.set_xlabel("sigma excursion [in]")
+        ax.set_ylabel(f"{col} [-]")
     axes[0, 0].legend(fontsize=6)
     ax = axes[0, 3]
     for p in profiles:
@@ -247,6 +255,8 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
             t = geometry_gains(p, pdf)
             ax.plot(t.sigma, t.gains[:, 3], ls, label=f"{p} {pdf} k_delta1")
     ax.set_title("k_delta1")
+    ax.set_xlabel("sigma excursion [in]")
+    ax.set_ylabel("k_delta1 [-]")
     P = {}
     if model is not None:
         P = dict(zip(model.parameter_names, model.parameters()))
@@ -257,6 +267,7 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
     ax.plot(s, trapezoidal_deadband_gain(k, d, s) / k, "--", label="trapezoidal (5.6)")
     ax.set_title("dead band k_eq / k")
     ax.set_xlabel("sigma lateral stroke [in]")
+    ax.set_ylabel("k_eq / k [-]")
     ax.legend(fontsize=7)
     k1, k2, dl = P.get("kpsi1_1", 1.872e8), P.get("kpsi2_1", 1.248e9), P.get("delta_psi_1", 4.74e-3)
     sp = np.linspace(1e-4, 0.02, 120)
@@ -266,13 +277,15 @@ def plot_describing_functions(folder, profiles=("heumann", "new_aar"), model=Non
             label="trapezoidal")
     ax.set_title("hardening yaw spring k_eq / k1")
     ax.set_xlabel("sigma yaw stroke [rad]")
+    ax.set_ylabel("k_eq / k1 [-]")
     ax.legend(fontsize=7)
     T = P.get("Tcp", 1e5)
     sr = np.logspace(-4, -1, 120)
     ax = axes[1, 2]
     ax.loglog(sr, coulomb_gain(T, sr, 1e-3), label="Gaussian (4.58), lock-up below 1e-3 rad/s")
-    ax.set_title("Coulomb centreplate c_eq [lb in s]")
+    ax.set_title("Coulomb centreplate c_eq")
     ax.set_xlabel("sigma bolster yaw rate [rad/s]")
+    ax.set_ylabel("c_eq [lb in s]")
     ax.legend(fontsize=7)
     axes[1, 3].axis("off")
     fig.tight_layout()
@@ -301,6 +314,7 @@ def plot_psd_comparison(psd: dict, folder, stem="psd_sl_vs_simulation", names=No
         ax.set_xlim(0.3, 12)
         ax.set_title(k, fontsize=9)
         ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"PSD [{unit_of(k)}^2/Hz]")
     axes.ravel()[0].legend(fontsize=6)
     for ax in axes.ravel()[n:]:
         ax.axis("off")
@@ -330,6 +344,8 @@ def plot_pdf_comparison(pdf: dict, folder, clearance=None, stem="pdf_sl_vs_simul
             except ValueError:
                 pass
         ax.set_title(f"{k} (rms {s:.3g})", fontsize=9)
+        ax.set_xlabel(f"{k} [{unit_of(k)}]")
+        ax.set_ylabel(f"density [1/{unit_of(k)}]")
     axes.ravel()[0].legend(fontsize=6)
     for ax in axes.ravel()[n:]:
         ax.axis("off")
@@ -360,7 +376,7 @@ def plot_effective_conicity(conicity: dict, folder, stem="effective_conicity") -
     for p, d in conicity.items():
         ax.plot(d["sigma_in"], d["lambda"], label=p)
     ax.set_xlabel("rms wheelset excursion [in]")
-    ax.set_ylabel("effective conicity lambda")
+    ax.set_ylabel("effective conicity lambda [-]")
     ax.legend()
     return _save(fig, folder, stem)
 
@@ -400,9 +416,10 @@ def plot_monte_carlo(summary: list, folder, stem="monte_carlo_spread") -> list:
     m = np.array([r["rms_mean"] for r in summary])
     lo, hi = np.array([r["rms_min"] for r in summary]), np.array([r["rms_max"] for r in summary])
     ax.errorbar(range(len(names)), m, yerr=[m - lo, hi - m], fmt="o", capsize=3)
-    ax.set_xticks(range(len(names)), names, rotation=60)
+    ax.set_xticks(range(len(names)), [f"{nm} [{unit_of(nm)}]" for nm in names], rotation=60)
     ax.set_yscale("log")
-    ax.set_ylabel("rms (min-max over realizations)")
+    ax.set_xlabel("quantity [its unit]")
+    ax.set_ylabel("rms (min-max over realizations) [unit of the quantity]")
     return _save(fig, folder, stem)
 
 
@@ -539,7 +556,7 @@ def plot_disturbed_runs(result, ax=None):
                    label=f"hunting from {result.hunting_speed_mph:.1f} mph")
     ax.set_yscale("symlog", linthresh=max(tol, 1e-6))
     ax.set_xlabel("speed [mph]")
-    ax.set_ylabel("trend of log(amplitude) per cycle")
+    ax.set_ylabel("trend of log(amplitude) [1/cycle]")
     handles, labels = ax.get_legend_handles_labels()
     seen = {}
     for h, lb in zip(handles, labels):

@@ -70,3 +70,44 @@ def test_version():
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
+
+
+def test_every_figure_has_units_on_both_axes(tmp_path, monkeypatch):
+    """Every axes railgen saves labels both axes with a unit in brackets ([-] for a pure number)."""
+    import railgen.plots as P
+    from railgen.models import load_model
+    from railgen.solvers import studies as S
+    from railgen.solvers.simulate import linear_geometry_table
+    from railgen.solvers.statlin import statlin
+    from railgen.solvers.sweep import stability_sweep
+
+    seen = []
+    original = P._save
+
+    def checking_save(fig, folder, stem):
+        for ax in fig.axes:
+            if not ax.axison or not ax.has_data() or ax.get_label() == "<colorbar>":
+                continue
+            # panels that share their x axis are labelled once, on the lowest
+            xlabel = ax.get_xlabel() or next((a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax)
+                                              if a.get_xlabel()), "")
+            for label in (xlabel, ax.get_ylabel()):
+                assert "[" in label and "]" in label, f"{stem}: axis label {label!r} has no unit"
+        seen.append(stem)
+        return original(fig, folder, stem)
+
+    monkeypatch.setattr(P, "_save", checking_save)
+    half = load_model("sdp40_half_thesis")
+    sw = S.speed_sweep(half, [50.0, 60.0, 70.0], "heumann", "trapezoidal", 6, "thesis", workers=1)
+    sw.plot(tmp_path)
+    g = linear_geometry_table(half, 0.1, 2.5, 0.04)
+    S.sl_vs_simulation(half, g, 40.0, "heumann", ("gaussian",), 6, 6.0, (0,), transient_s=1.0, workers=1) \
+        .plot(tmp_path)
+    S.track_class_study(half, 60.0, (6, 4), "heumann", "trapezoidal", "thesis", workers=1).plot(tmp_path)
+    S.monte_carlo(half, g, (0, 1), 40.0, 6, duration_s=4.0, transient_s=1.0, workers=1).plot(tmp_path)
+    P.plot_describing_functions(tmp_path, model=half)
+    branch = stability_sweep(half, [50.0, 70.0])
+    P.save_figure(P.plot_tracked_modes(branch), tmp_path, "tracked")
+    P.save_figure(P.plot_sl_branch(branch), tmp_path, "branch")
+    P.save_figure(P.plot_statlin_psd(statlin(half, speed_mph=40.0)), tmp_path, "psd")
+    assert len(seen) >= 10
