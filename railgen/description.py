@@ -275,6 +275,8 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
 
     elements = []
     names = set()
+    if not isinstance(raw.get("elements", []), list):
+        raise DescriptionError(source, "elements", "expected a list of element tables ([[elements]])")
     for k, e in enumerate(raw.get("elements", [])):
         entry = f"elements[{k}]" + (f" '{e.get('name')}'" if isinstance(e, dict) and e.get("name") else "")
         if not isinstance(e, dict):
@@ -284,11 +286,11 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
             raise DescriptionError(source, entry, "needs a unique 'name'")
         names.add(name)
         kind = e.get("kind")
-        if kind not in ELEMENT_KINDS:
+        if not isinstance(kind, str) or kind not in ELEMENT_KINDS:
             raise DescriptionError(source, f"{entry}.kind", f"unknown kind {kind!r}; known: {', '.join(ELEMENT_KINDS)}")
         between = e.get("between")
         if (not isinstance(between, list) or len(between) != 2
-                or any(b not in BODY_KINDS for b in between) or between[0] == between[1]):
+                or any(not isinstance(b, str) or b not in BODY_KINDS for b in between) or between[0] == between[1]):
             raise DescriptionError(source, f"{entry}.between", f"expected two different bodies of "
                                    f"{', '.join(BODY_KINDS)}; got {between!r}")
         if "bolster" in between and "bolster_yaw_inertia" not in truck:
@@ -299,7 +301,7 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
             raise DescriptionError(source, f"{entry}.between", f"{between!r}: elements connect a wheelset to its "
                                    "truck, a truck to its bolster or carbody, or a bolster to the carbody")
         direction = e.get("direction")
-        if direction not in DIRECTIONS:
+        if not isinstance(direction, str) or direction not in DIRECTIONS:
             raise DescriptionError(source, f"{entry}.direction", f"expected one of {', '.join(DIRECTIONS)}")
         if direction == "roll" and "bolster" in between:
             raise DescriptionError(source, f"{entry}.direction", "the bolster has only a yaw degree of freedom")
@@ -348,6 +350,8 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
                 and any(v < 0 for v in vals):
             raise DescriptionError(source, f"parameters.{pname}", f"a {d.replace('_', ' ')} cannot be negative")
     level = vehicle.get("level", "thesis")
+    if not isinstance(level, str):
+        raise DescriptionError(source, "vehicle.level", f"expected the name of a level (a string), got {level!r}")
     return VehicleDescription(name=vehicle["name"], title=vehicle.get("title", vehicle["name"]), level=level,
                               parameters=parameters, carbody=carbody, truck=truck, wheelset=wheelset,
                               elements=tuple(elements), source=source, raw=raw)
