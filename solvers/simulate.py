@@ -225,21 +225,15 @@ def _step_function(model, p, V, table, dt, flange):
 def _compiled_step(model, p, V, geometry, dt, flange_clearance):
     """The RK4 step of :func:`_step_function` as ``rk4_step(x, u_flat, V) -> (x_next, stuck)`` compiled to C (cached
     by this case's numbers and the step's code; the speed is an input, so one library serves every speed)."""
-    import casadi as ca
-    step = _step_function(model, p, V, geometry, dt, flange_clearance)
-    m = len(model.manifest["inputs"]) // 2
-    x_sym = ca.MX.sym("x", step.size1_in(0))
-    u_flat = ca.MX.sym("uf", 2 * m * 5)
-    v_sym = ca.MX.sym("V")
-    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
-    flat = ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
+    flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance)
     # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
     from railgen.models import compile_function
     return compile_function(flat, _step_key(model, p, geometry, dt, flange_clearance))
 
 
 def _interpreted_step(model, p, V, geometry, dt, flange_clearance):
-    """The step of :func:`_compiled_step`, not compiled (CasADi's virtual machine)."""
+    """The RK4 step of :func:`_step_function` as ``rk4_step(x, u_flat, V) -> (x_next, stuck)``, the five input
+    samples of a step flattened; interpreted (CasADi's virtual machine), :func:`_compiled_step` compiles it."""
     import casadi as ca
     step = _step_function(model, p, V, geometry, dt, flange_clearance)
     m = len(model.manifest["inputs"]) // 2

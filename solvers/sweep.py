@@ -101,6 +101,11 @@ class StabilitySweep:
                                 for e in self.eigenvalues]
         return d
 
+    def plot(self, axes=None):
+        """Real part and frequency of the tracked modes along the branch: :func:`railgen.plots.plot_tracked_modes`."""
+        from railgen.plots import plot_tracked_modes
+        return plot_tracked_modes(self, axes)
+
     def to_xarray(self):
         """The requested speeds' least damped mode, status, rms and tracked modes as an ``xarray.Dataset``."""
         try:
@@ -120,15 +125,6 @@ class StabilitySweep:
         return xr.Dataset(data, coords={"speed_mph": np.array(self.speeds_mph)},
                           attrs={"critical_speed_mph": self.critical_speed_mph if self.critical_speed_mph else -1,
                                  "critical_kind": (self.critical or {}).get("kind", "none")})
-
-
-def _plot_sweep(self, axes=None):
-    """Real part and frequency of the tracked modes along the branch: :func:`railgen.plots.plot_tracked_modes`."""
-    from railgen.plots import plot_tracked_modes
-    return plot_tracked_modes(self, axes)
-
-
-StabilitySweep.plot = _plot_sweep
 
 
 def _shape_dict(shape, names):
