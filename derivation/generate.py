@@ -11,7 +11,12 @@ parameters, gains and geometry columns):
   (:meth:`railgen.models.GeneratedModel.rhs_jacobian`), rather than stored (they are large);
 * ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their DESIGN.md names;
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
-* ``delays(p, V) -> tau``: the time each axle runs behind the first.
+* ``delays(p, V) -> tau``: the time each axle runs behind the first;
+* the element form, at every level (issue 12): ``element_inputs(x, u, p)``, the inputs of the wheel/rail elements
+  (manifest ``element_inputs``); ``element_<name>(z, g, p, V) -> h``, each element's outputs (its terms of the
+  residuals named in the manifest's ``elements``) with g = ``geometry_at(dy, geometry)``, the table read at the
+  excursion z[0] as the rhs reads it; ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``, the
+  equivalent linear system with every element a gain matrix (manifest ``element_gains``).
 """
 from __future__ import annotations
 
@@ -36,7 +41,8 @@ __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETR
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays", "geometry_functions")
+FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays", "geometry_functions", "element_inputs", "eqlin_elements",
+                  "geometry_at")
 
 
 def _sx(symbols) -> tuple[ca.SX, dict]:
@@ -72,17 +78,8 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     core = ca.Function("rhs_core", [q, qd, u, ud, p, V, geo], [M_expr, f_expr],
                        ["q", "q_dot", "u", "u_dot", "p", "V", "geometry_at_axles"], ["M", "f"])
     diagonal = M_expr.sparsity().is_diag() if M_expr.nnz() else True
-    grid = list(GEOMETRY_GRID)
-    n_grid = len(grid)
-    table = ca.interpolant("geometry_table", "linear", [grid], 1)
-    # d phi / d dy: the table's differences at the cell midpoints, read by a second linear interpolant (the
-    # derivative of a linear interpolant is piecewise constant, and differentiating that again breaks AD)
-    h_grid = grid[1] - grid[0]
-    mid = list(np.asarray(GEOMETRY_GRID[:-1]) + h_grid / 2)
-    slope_table = ca.interpolant("geometry_slope", "linear", [mid], 1)
-    xs, vs = ca.MX.sym("dy"), ca.MX.sym("values", n_grid)
-    look = ca.Function("lookup", [xs, vs], [table(xs, vs), slope_table(xs, (vs[1:] - vs[:-1]) / h_grid)],
-                       ["dy", "values"], ["value", "slope"])
+    n_grid = len(GEOMETRY_GRID)
+    look = _lookup()
     n_x = 2 * n2 + len(first)
     X = ca.MX.sym("x", n_x)
     U = ca.MX.sym("u", 2 * m)
@@ -102,14 +99,7 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     Q_full = ca.vertcat(*q_full)
     geo_vals = []
     for i in range(m):
-        dy_i = Q_full[lateral_index[i]] - U[i]
-        vals = []
-        for c, col in enumerate(GEOMETRY_COLUMNS):
-            value, slope = look(dy_i, G[:, c])
-            vals.append(value)
-            if col == "phi":
-                phi_slope = slope
-        geo_vals += vals + [phi_slope]
+        geo_vals += _geometry_at(look, Q_full[lateral_index[i]] - U[i], G)
     Mx, fx = core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, ca.vertcat(*geo_vals))
     w_x = -fx / ca.diag(Mx) if diagonal else -ca.solve(Mx, fx)
     xdot = ca.vertcat(X[n2:2 * n2], w_x)
@@ -135,10 +125,78 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
         mats = [ca.densify(mx) for mx in mats]
         funcs["eqlin"] = ca.Function("eqlin", [gains, p, V], mats, ["gains", "p", "V"],
                                      ["M", "C", "K", "B0", "B1"])
+    # --- the element form: wheel/rail elements at any level, their inputs, the equivalent linear matrices -----
+    if model.elements is not None:
+        funcs.update(_element_functions(model, mapping, cache, xq, uu, p, q, qd, qdd, u, ud, V, look, n_grid))
     tau = to_casadi(list(model.delays), mapping, cache)
     funcs["delays"] = ca.Function("delays", [p, V], [tau], ["p", "V"], ["tau"])
     funcs["geometry_functions"] = _geometry_functions(model)
     return funcs
+
+
+def _lookup() -> ca.Function:
+    """``lookup(dy, values) -> (value, slope)``: a geometry column read by linear interpolation at the excursion,
+    and its slope."""
+    grid = list(GEOMETRY_GRID)
+    table = ca.interpolant("geometry_table", "linear", [grid], 1)
+    # d phi / d dy: the table's differences at the cell midpoints, read by a second linear interpolant (the
+    # derivative of a linear interpolant is piecewise constant, and differentiating that again breaks AD)
+    h_grid = grid[1] - grid[0]
+    mid = list(np.asarray(GEOMETRY_GRID[:-1]) + h_grid / 2)
+    slope_table = ca.interpolant("geometry_slope", "linear", [mid], 1)
+    xs, vs = ca.MX.sym("dy"), ca.MX.sym("values", len(grid))
+    return ca.Function("lookup", [xs, vs], [table(xs, vs), slope_table(xs, (vs[1:] - vs[:-1]) / h_grid)],
+                       ["dy", "values"], ["value", "slope"])
+
+
+def _geometry_at(look, dy, G) -> list:
+    """The five geometry columns and d phi / d dy at excursion ``dy`` (the per-axle geometry symbols' values)."""
+    vals = []
+    for c, col in enumerate(GEOMETRY_COLUMNS):
+        value, slope = look(dy, G[:, c])
+        vals.append(value)
+        if col == "phi":
+            phi_slope = slope
+    return vals + [phi_slope]
+
+
+def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qdd, u, ud, V, look,
+                       n_grid) -> dict:
+    """``element_inputs(x, u, p)``; one ``element_<name>(z, g, p, V) -> h`` per wheel/rail element, g the geometry
+    at the element's excursion z[0] as ``geometry_at(dy, geometry) -> g`` gives it (r_L, r_R, delta_L, delta_R, phi
+    and d phi / d dy, the rhs's own lookup); and ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``."""
+    out = {}
+    zin = to_casadi(list(model.element_inputs.values()), mapping, cache)
+    out["element_inputs"] = ca.Function("element_inputs", [xq, uu, p], [zin], ["x", "u", "p"], ["z"])
+    per_axle = len(GEOMETRY_COLUMNS) + 1
+    for el in model.elements:
+        i = el["wheelset"]
+        geo_syms = model.geometry[(i - 1) * per_axle:i * per_axle]
+        zs = ca.SX.sym("z", len(el["inputs"]))
+        gs = ca.SX.sym("g", per_axle)
+        local = {**mapping}
+        local.update({sym: zs[k] for k, sym in enumerate(el["input_expressions"]) if sym.is_Symbol})
+        local.update({sym: gs[k] for k, sym in enumerate(geo_syms)})
+        h = to_casadi(el["outputs"], local, {})
+        out[f"element_{el['name']}"] = ca.Function(f"element_{el['name']}", [zs, gs, p, V], [h],
+                                                   ["z", "g", "p", "V"], ["h"])
+    dy = ca.MX.sym("dy")
+    G = ca.MX.sym("geometry", n_grid, len(GEOMETRY_COLUMNS))
+    out["geometry_at"] = ca.Function("geometry_at", [dy, G], [ca.vertcat(*_geometry_at(look, dy, G))],
+                                     ["dy", "geometry"], ["g"]).expand()
+    gains, mg = _sx(model.element_gains)
+    rl = to_casadi(model.element_residuals, {**mapping, **mg}, {})     # own memo: the gain symbols are new
+    mats = [ca.jacobian(rl, qdd), ca.jacobian(rl, qd), ca.jacobian(rl, q), -ca.jacobian(rl, u), -ca.jacobian(rl, ud)]
+    out["eqlin_elements"] = ca.Function("eqlin_elements", [gains, p, V], [ca.densify(mx) for mx in mats],
+                                        ["gains", "p", "V"], ["M", "C", "K", "B0", "B1"])
+    return out
+
+
+def element_manifest(model: VehicleModel) -> list[dict]:
+    """The manifest's record of the wheel/rail elements (names, inputs, degrees, residual rows, gains)."""
+    keep = ("name", "kind", "wheelset", "inputs", "degrees", "polynomial_degree", "rows", "row_names", "gains",
+            "constants")
+    return [{k: el[k] for k in keep} | {"function": f"element_{el['name']}"} for el in model.elements or []]
 
 
 #: outputs of ``geometry_functions``: the odd geometric nonlinearities of the thesis level (4.37)-(4.41) and the even
@@ -223,6 +281,9 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "gain_inputs": model.gain_inputs,
         "nonlinearity_inputs": list(model.nonlinearity_inputs),
         "nonlinear_elements": model.nonlinear_elements,
+        "elements": element_manifest(model),
+        "element_inputs": list(model.element_inputs or {}),
+        "element_gains": [str(g) for g in model.element_gains or []],
         "geometry_columns": list(GEOMETRY_COLUMNS),
         "geometry_functions": list(GEOMETRY_FUNCTION_NAMES),
         "geometry_grid": {"start": float(GEOMETRY_GRID[0]), "stop": float(GEOMETRY_GRID[-1]),

@@ -31,6 +31,8 @@ from .levels import derive, named_definitions
 
 __all__ = ["VehicleModel", "assemble", "GEOMETRY_COLUMNS"]
 
+#: the forms of the generalised forces (see ``assemble``)
+_FORMS = ("nonlinear", "eqlin", "elements")
 _GEOMETRY_FUNCS = {"r_L": S.r_L, "r_R": S.r_R, "delta_L": S.delta_L, "delta_R": S.delta_R, "phi": S.phi}
 #: the five wheel/rail geometry gains of the thesis level (4.42-4.46), per wheelset
 GEOMETRY_GAINS = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
@@ -85,6 +87,15 @@ class VehicleModel:
         inertia, their residuals hold their rate and no acceleration.
     parameter_roles : dict
         Role (:data:`railgen.contract.PARAMETER_ROLES`) -> parameter name, or a list of names per axle.
+    elements : list of dict
+        The wheel/rail nonlinear elements of this level, one per wheelset (:func:`_wheel_rail_elements`).
+    element_inputs : dict
+        Their inputs: name -> expression in the states and the track input.
+    element_gains : list of sympy.Symbol
+        Gains of the element form: the wheel/rail elements' G and c, then the suspension elements' gains.
+    element_residuals : list of sympy.Expr
+        The residuals with every nonlinear element (wheel/rail and suspension) replaced by its equivalent linear
+        form, at every level.
     """
 
     name: str
@@ -112,6 +123,10 @@ class VehicleModel:
     coordinate_roles: list = None
     internal: list = None
     parameter_roles: dict = None
+    elements: list = None
+    element_inputs: dict = None
+    element_gains: list = None
+    element_residuals: list = None
 
 
 def _param(name: str) -> sp.Symbol:
@@ -334,33 +349,40 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         return out
 
     # --- elements: strokes and generalised forces --------------------------------------------------------------
-    Q_nl = {q: sp.Integer(0) for q in coords}
-    Q_lin = {q: sp.Integer(0) for q in coords}
+    # three forms of every generalised force: ``nonlinear`` (the element laws), ``eqlin`` (the thesis level's
+    # equivalent linear form: gains for the elements, the wheelset roll by its gain k_phi) and ``elements`` (gains
+    # for the suspension elements, the wheelset roll still the geometric phi(dy): the wheel/rail terms are
+    # linearized elementwise from the generated model, see :func:`_wheel_rail_elements`)
+    Q_of = {form: {q: sp.Integer(0) for q in coords} for form in _FORMS}
+    Q_nl, Q_lin = Q_of["nonlinear"], Q_of["eqlin"]
     inputs: dict[str, sp.Expr] = {f"excursion_{i}": e for i, e in excursion.items()}
     nonlinear = {f"excursion_{i}": {"kind": "wheel_rail_geometry", "element": f"wheelset_{i}",
                                     "gains": [f"{n}_{i}" for n in GEOMETRY_GAINS]} for i in excursion}
+    suspension_gains = []
     internal_residual = {}
     for el in d.elements:
         # a left/right pair at a lateral spacing does the work of two elements (antisymmetric strokes)
         factor = el.count * (2 if el.direction in SPACED_DIRECTIONS else 1)
         for t, A, B, axle_i in instances(el):
                     p = {role: (axle_param(pn, axle_i) if axle_i else scope[pn]) for role, pn in el.parameters.items()}
-                    for linear in (False, True):
+                    for form in _FORMS:
+                        linear = form == "eqlin"
                         s, sdot, partial_coords = _stroke(el, A, B, scope, roll_of, rate, coords, linear)
+                        Q = Q_of[form]
                         if el.kind == "maxwell":
                             e = internal_of[(el.name, A.name, B.name)]
-                            F, internal_residual[(e, linear)] = _maxwell_force(s, e, rate_of[e], p)
+                            F, internal_residual[(e, form)] = _maxwell_force(s, e, rate_of[e], p)
                             F = factor * F
-                            Q = Q_lin if linear else Q_nl
                             for q in partial_coords:
                                 Q[q] -= F * sp.diff(s, q)
                             continue
-                        if el.nonlinear and linear:
+                        if el.nonlinear and form != "nonlinear":
                             zname, on_rate = _input_name(el, A, B, axle_i)
                             gname = ("c_" if on_rate else "k_") + zname
                             gsym = _param(gname)
                             if gsym not in gains:
                                 gains.append(gsym)
+                                suspension_gains.append(gsym)
                                 gain_inputs[gname] = zname
                                 inputs[zname] = sdot if on_rate else s
                                 nonlinear[zname] = {"kind": el.kind, "element": el.name, "gain": gname,
@@ -369,7 +391,6 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         else:
                             F = _element_force(el.kind, s, sdot, p)
                         F = factor * F
-                        Q = Q_lin if linear else Q_nl
                         for q in partial_coords:
                             Q[q] -= F * sp.diff(s, q)
 
@@ -392,8 +413,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     S.f12: scope[d.wheelset["f12"]], S.f22: scope[d.wheelset["f22"]],
                     S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]],
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
-    residuals, eqlin = [], []
-    ws_eq = {}
+    residuals, eqlin, mixed_residuals = [], [], []
+    ws_eq, ws_mixed = {}, {}
     for ws in wheelsets:
         i = ws.index
         y_, psi_ = ws.dofs["lateral"], ws.dofs["yaw"]
@@ -406,6 +427,9 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         nl[S.phidot] = geo_of[i]["dphi"] * excursion_rate[i]
         nl[S.F_susp_y], nl[S.M_susp_z] = Q_nl[y_], Q_nl[psi_]
         ws_eq[i] = (lat_nl.xreplace(nl), yaw_nl.xreplace(nl))
+        mixed = dict(nl)
+        mixed[S.F_susp_y], mixed[S.M_susp_z] = Q_of["elements"][y_], Q_of["elements"][psi_]
+        ws_mixed[i] = (lat_nl.xreplace(mixed), yaw_nl.xreplace(mixed))
         if lat_th is not None:
             k = gain_of[i]
             lin = dict(base)
@@ -425,16 +449,23 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                 eq = ws_eq[b.index]
                 k = 0 if direction == "lateral" else 1
                 residuals.append(eq[k])
+                mixed_residuals.append(ws_mixed[b.index][k])
                 if lat_th is not None:
                     eqlin.append(eq[2 + k])
             else:
                 residuals.append(b.inertia[direction] * acc - Q_nl[q])
+                mixed_residuals.append(b.inertia[direction] * acc - Q_of["elements"][q])
                 if lat_th is not None:
                     eqlin.append(b.inertia[direction] * acc - Q_lin[q])
     for e in internal:
-        residuals.append(internal_residual[(e, False)])
+        residuals.append(internal_residual[(e, "nonlinear")])
+        mixed_residuals.append(internal_residual[(e, "elements")])
         if lat_th is not None:
-            eqlin.append(internal_residual[(e, True)])
+            eqlin.append(internal_residual[(e, "eqlin")])
+    motion = {*coords, *rates, *accels, *track, *track_rates}
+    elements, element_inputs, element_gains, element_residuals = _wheel_rail_elements(
+        mixed_residuals, {i: list(g.values()) for i, g in geo_of.items()}, excursion, motion, residual_names(names))
+    element_gains += suspension_gains
     w = d.wheelset
     axles = range(1, vv.n_axles + 1)
     parameter_roles = {"half_gauge": w["half_gauge"], "rolling_radius": w["rolling_radius"],
@@ -449,7 +480,90 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         gains=gains, geometry=geometry, residuals=residuals, eqlin_residuals=eqlin,
                         nonlinearity_inputs=inputs, gain_inputs=gain_inputs, creep_law=creep_law,
                         nonlinear_elements=nonlinear, coordinate_roles=roles, internal=internal,
-                        parameter_roles=parameter_roles)
+                        parameter_roles=parameter_roles, elements=elements, element_inputs=element_inputs,
+                        element_gains=element_gains, element_residuals=element_residuals)
+
+
+def residual_names(coordinate_names) -> list[str]:
+    """The residuals' names: each coordinate's equation (``<coordinate>_equation``), in coordinate order."""
+    return [f"{c}_equation" for c in coordinate_names]
+
+
+def _wheel_rail_elements(residuals, geometry_of: dict, excursion: dict, motion: set, row_names):
+    """Identify the wheel/rail nonlinear elements of any level and linearize them with gains (issue 12).
+
+    Every additive term of the residuals that holds the geometry of wheelset i (r_L, r_R, delta_L, delta_R, phi,
+    dphi/d(dy) at its excursion, which is how every level's named functions enter) belongs to the wheel/rail
+    element of wheelset i.  The element is a function of its inputs: the excursion dy_i and every motion variable
+    those terms hold (e.g. psi for Delta_3(dy) psi, the rates in the creepages, both creepages' variables of a
+    saturated creep force); its outputs are its terms summed per residual.  In the equivalent form each element is
+    replaced by ``c + G z`` (4.17 generalised: G = E[dh/dz], c = E[h] - G E[z]) with gain symbols
+    ``g_<element>_<row>_<input>`` and ``c_<element>_<row>``; what is left of a residual must be linear.
+
+    Returns
+    -------
+    elements : list of dict
+        name, wheelset, inputs (names), input expressions, degree per input (the element's polynomial degree in it,
+        None where it is not polynomial), polynomial_degree (total, in the polynomial inputs), rows (residual indices), outputs (sympy expressions), gains.
+    element_inputs : dict
+        Input name -> expression in the states and the track input (union over the elements, in order).
+    element_gains : list of sympy.Symbol
+    element_residuals : list of sympy.Expr
+        The residuals with every element replaced by its equivalent linear form.
+    """
+    inputs: dict[str, sp.Expr] = {}
+    elements, gains = [], []
+    out_res = [sp.Integer(0)] * len(residuals)
+    owner_of = {g: i for i, gs in geometry_of.items() for g in gs}
+    terms_of = {i: {} for i in geometry_of}
+    for j, r in enumerate(residuals):
+        for term in sp.Add.make_args(sp.expand(r)):
+            owners = {owner_of[g] for g in term.free_symbols if g in owner_of}
+            if len(owners) > 1:
+                raise ValueError(f"the term {term} of {row_names[j]} couples the geometry of wheelsets "
+                                 f"{sorted(owners)}; a wheel/rail element has the geometry of one wheelset")
+            if owners:
+                i = owners.pop()
+                terms_of[i][j] = terms_of[i].get(j, 0) + term
+                continue
+            held = term.free_symbols & motion
+            if term.has(sp.Piecewise, sp.sign, sp.Abs) or (held and (
+                    not term.is_polynomial(*held) or sp.Poly(term, *held).total_degree() > 1)):
+                raise ValueError(f"the term {term} of {row_names[j]} is nonlinear in the motion but holds no "
+                                 "wheel/rail geometry or suspension gain: no element takes it")
+            out_res[j] += term
+    for i in sorted(terms_of):
+        rows = sorted(terms_of[i])
+        if not rows:
+            continue
+        name = f"wheel_rail_{i}"
+        held = set().union(*(terms_of[i][j].free_symbols & motion for j in rows))
+        channels = [(f"excursion_{i}", excursion[i])] + [(str(v), v) for v in sorted(held, key=str)]
+        polys = [terms_of[i][j] for j in rows]
+        degrees = [None] + [int(max(sp.degree(t, v) for t in polys)) if all(t.is_polynomial(v) for t in polys)
+                            else None for _, v in channels[1:]]
+        poly_vars = [v for (_, v), dg in zip(channels, degrees) if dg is not None]
+        total = max((sp.Poly(t, *poly_vars).total_degree() for t in polys), default=0) if poly_vars else 0
+        for cname, cexpr in channels:
+            inputs.setdefault(cname, cexpr)
+        g_syms = {}
+        for j in rows:
+            c = _param(f"c_{name}_{row_names[j]}")
+            g_syms[(j, None)] = c
+            lin = c
+            for cname, cexpr in channels:
+                g = _param(f"g_{name}_{row_names[j]}_{cname}")
+                g_syms[(j, cname)] = g
+                lin += g * cexpr
+            out_res[j] += lin
+        gains += [g_syms[(j, cname)] for j in rows for cname, _ in channels] + [g_syms[(j, None)] for j in rows]
+        elements.append({"name": name, "kind": "wheel_rail", "wheelset": i,
+                         "inputs": [c for c, _ in channels], "input_expressions": [e for _, e in channels],
+                         "degrees": degrees, "polynomial_degree": int(total), "rows": rows, "row_names": [row_names[j] for j in rows],
+                         "outputs": [terms_of[i][j] for j in rows],
+                         "gains": [str(g_syms[(j, c)]) for j in rows for c, _ in channels],
+                         "constants": [str(g_syms[(j, None)]) for j in rows]})
+    return elements, inputs, gains, out_res
 
 
 def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):

@@ -136,17 +136,19 @@ class GeneratedModel:
         """``delays(p, V) -> tau``."""
         return self.function("delays")
 
-    def eqlin_stacked(self):
-        """``eqlin`` as one SX Function with the five matrices side by side, [M C K B0 B1] (one call, one copy)."""
-        if "eqlin_stacked" not in self._functions:
+    def eqlin_stacked(self, name: str = "eqlin"):
+        """``eqlin`` (or ``eqlin_elements``) as one SX Function with the five matrices side by side,
+        [M C K B0 B1] (one call, one copy)."""
+        key = f"{name}_stacked"
+        if key not in self._functions:
             ca = _casadi()
-            f = self.eqlin
+            f = self.function(name)
             args = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
-            self._functions["eqlin_stacked"] = ca.Function("eqlin_stacked", args, [ca.horzcat(*f(*args))],
-                                                           [f.name_in(k) for k in range(f.n_in())], ["MCKB"])
-        return self._functions["eqlin_stacked"]
+            self._functions[key] = ca.Function(key, args, [ca.horzcat(*f(*args))],
+                                               [f.name_in(k) for k in range(f.n_in())], ["MCKB"])
+        return self._functions[key]
 
-    def eqlin_gain_form(self):
+    def eqlin_gain_form(self, name: str = "eqlin"):
         """``eqlin_gain_form(p, V) -> (base, J)`` when [M C K B0 B1] is affine in the gains (structurally: its
         Jacobian in the gains does not depend on them), else None: vec([M C K B0 B1]) = base + J gains (both
         sparse, in CasADi's column-major order).
@@ -154,28 +156,31 @@ class GeneratedModel:
         The SL then forms the matrices of every iteration by one matrix-vector product instead of a call of the
         symbolic ``eqlin``.
         """
-        if "eqlin_gain_form" not in self._functions:
+        key = f"{name}_gain_form"
+        if key not in self._functions:
             ca = _casadi()
-            f = self.eqlin_stacked()
+            f = self.eqlin_stacked(name)
             g, p, V = (ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(3))
             out = ca.vec(f(g, p, V))
             J = ca.jacobian(out, g)
             affine = ca.jacobian(ca.vec(J), g).nnz() == 0
-            self._functions["eqlin_gain_form"] = ca.Function(
-                "eqlin_gain_form", [p, V], [ca.substitute(out, g, ca.DM.zeros(g.shape)), J],
+            self._functions[key] = ca.Function(
+                key, [p, V], [ca.substitute(out, g, ca.DM.zeros(g.shape)), J],
                 ["p", "V"], ["base", "J"]) if affine else None
-        return self._functions["eqlin_gain_form"]
+        return self._functions[key]
 
-    def z_maps(self):
-        """``z_maps(p) -> (Zx, Zu)``: the (linear) nonlinearity inputs as z = Zx x + Zu u, by CasADi AD of ``z``."""
-        if "z_maps" not in self._functions:
+    def z_maps(self, name: str = "z"):
+        """``z_maps(p) -> (Zx, Zu)``: the (linear) nonlinearity inputs (``z``) or the element inputs
+        (``element_inputs``) as z = Zx x + Zu u, by CasADi AD of that function."""
+        key = f"{name}_maps"
+        if key not in self._functions:
             ca = _casadi()
-            f = self.z
+            f = self.function(name)
             x, u, p = (ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(3))
             z = f(x, u, p)
-            self._functions["z_maps"] = ca.Function("z_maps", [p], [ca.jacobian(z, x), ca.jacobian(z, u)],
-                                                    ["p"], ["Zx", "Zu"])
-        return self._functions["z_maps"]
+            self._functions[key] = ca.Function(key, [p], [ca.jacobian(z, x), ca.jacobian(z, u)],
+                                               ["p"], ["Zx", "Zu"])
+        return self._functions[key]
 
     def compiled_rhs(self):
         """``rhs`` compiled to C (see :func:`compile_function`); the interpreted ``rhs`` without a C compiler."""

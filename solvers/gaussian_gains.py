@@ -254,9 +254,76 @@ def _as_jacobians(J, n: int, m: int, d: int) -> np.ndarray:
     return J
 
 
+def _block_root(S: np.ndarray, blocks: Sequence) -> np.ndarray:
+    """A square root L (S = L L^T) block lower-triangular in the order of ``blocks`` (index arrays covering the
+    inputs): the inputs of block k depend on the nodes of blocks 1..k only.  Each diagonal block is a symmetric
+    root of the covariance of its inputs given the earlier blocks' (the Schur complement), the off-diagonal ones
+    follow.  So the inputs of a later block (those in which the element is a polynomial) reach the element through
+    nodes of their own, which a low-order rule integrates exactly, and an input read from a table (a block of its
+    own, first) is a multiple of its own node alone, so a rule on the table's knots stays on the knots."""
+    d = S.shape[0]
+    perm = np.concatenate([np.asarray(b, dtype=int) for b in blocks])
+    Sp = S[np.ix_(perm, perm)]
+    L = np.zeros((d, d))
+    start = 0
+
+    def sym_root(A):
+        w, V = np.linalg.eigh(0.5 * (A + A.T))
+        return V * np.sqrt(np.clip(w, 0.0, None))
+
+    for b in blocks:
+        k = len(b)
+        if k == 0:
+            continue
+        sl = slice(start, start + k)
+        prev = slice(0, start)
+        if start:
+            # L_b,prev from S_b,prev = L_b,prev L_prev,prev^T
+            L[sl, prev] = Sp[sl, prev] @ np.linalg.pinv(L[prev, prev]).T
+        cond = Sp[sl, sl] - L[sl, prev] @ L[sl, prev].T
+        L[sl, sl] = sym_root(cond)
+        start += k
+    out = np.zeros((d, d))
+    out[perm] = L                                  # rows back in the inputs' order; columns: the blocks' nodes
+    return out, perm
+
+
+def _knot_rule(knots: np.ndarray, mu: float, scale: float, stride: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The trapezoidal rule on a table's knots (every ``stride``-th) for a standard normal node x, the input
+    being mu + scale x: nodes (knots - mu)/scale, weights the density times the trapezoid's, normalised."""
+    k = np.asarray(knots, dtype=float)[::stride]
+    x = (k - mu) / scale
+    h = np.diff(x)
+    t = np.zeros_like(x)
+    t[:-1] += h / 2
+    t[1:] += h / 2
+    w = np.exp(-0.5 * x * x) * t
+    return x, w / w.sum()
+
+
+@functools.lru_cache(maxsize=64)
+def _hermite_1d(n: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = hermegauss(n)
+    return x, w / w.sum()
+
+
+def _mixed_rule(n: int, m: int, k: int, d: int, first=None) -> tuple[np.ndarray, np.ndarray]:
+    """Tensor rule: ``n`` points in each of the first ``k`` dimensions, ``m`` in the other ``d - k``; with
+    ``first`` (nodes, weights) the first dimension takes that rule instead (a table's knots)."""
+    axes = [_hermite_1d(n)] * k + [_hermite_1d(m)] * (d - k)
+    if first is not None:
+        axes[0] = first
+    grids = np.meshgrid(*[a[0] for a in axes], indexing="ij")
+    nodes = np.stack([g.ravel() for g in grids], axis=1)
+    weights = functools.reduce(np.multiply.outer, [a[1] for a in axes]).ravel()
+    return nodes, weights
+
+
 def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: str = "jacobian",
                          jacobian: Callable | None = None, tol: float | None = None,
-                         max_order: int | None = None, args: Sequence = ()) -> GaussianGain:
+                         max_order: int | None = None, args: Sequence = (), exact_inputs: Sequence = (),
+                         exact_degree: int = 1, estimate: bool = True, table_input: int | None = None,
+                         table_knots=None) -> GaussianGain:
     """Mean value ``E[f(z)]`` and equivalent gain ``K = E[df/dz]`` of an element for ``z ~ N(mean, cov)``.
 
     The nodes of :func:`gauss_hermite_rule` are mapped through a symmetric-eigenvalue square root of ``cov``
@@ -300,6 +367,28 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
     args : sequence, optional
         The further inputs of a casadi Function ``func`` (e.g. its parameter vector), held fixed.  Must be empty
         for a Python callable (use a closure).
+    exact_inputs : sequence of int, optional
+        Inputs in which the element is a polynomial of total degree at most ``exact_degree`` (e.g. the motion
+        variables of ``Delta_3(y) psi``).  The square root of ``cov`` is then taken block-triangular, the other
+        inputs first (:func:`_block_root`), so that these inputs reach the element through nodes of their own, and
+        those get the fixed order ``(exact_degree + 3) // 2``, which integrates them exactly (for the Jacobian and
+        Stein forms alike); only the other inputs get ``order`` and its raised orders.  This is what makes an
+        element of five inputs nonlinear in one of them cost ``order * 2**4`` nodes instead of ``order**5``.
+    exact_degree : int, optional
+        The total degree in ``exact_inputs`` (default 1).
+    estimate : bool, optional
+        Without ``tol``: compare with the next order for an error estimate (default); False evaluates ``order``
+        only (``error_estimate`` is then NaN), for the inner loop of an iteration that reports an estimate at
+        its solution.
+    table_input, table_knots : int and array_like, optional
+        An input that the element reads from a table by linear interpolation on these knots (the excursion of a
+        wheel/rail element): it takes the trapezoidal rule on the knots instead of Gauss-Hermite.  A
+        Gauss-Hermite rule integrates a piecewise-linear table badly and erratically (on the recovered Heumann
+        geometry the gain of (r_L - r_R)/2 at sigma = 0.127 in is off by 0.1 to 2.5 % at orders 24 to 299, not
+        decreasing), while the trapezoidal rule on the knots is off by 0.05 %.  The gain is then the regression
+        form ``K = Cov(f, x) Cov(x)^-1 L^-1`` with the rule's own moments (4.17's ratio, so the table's
+        truncation cancels), and the error estimate takes the larger of the difference to every second knot
+        (divided by 3, the trapezoid's h^2) and to the next Gauss-Hermite order.  Needs ``method="stein"``.
 
     Returns
     -------
@@ -332,14 +421,43 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
     """
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
-    mu, _S, L, L_pinv = _sqrt_cov(mean, cov)
+    mu, S_, L, L_pinv = _sqrt_cov(mean, cov)
     d = mu.shape[0]
+    exact = np.unique(np.asarray(exact_inputs, dtype=int)) if len(exact_inputs) else np.zeros(0, dtype=int)
+    if len(exact) and (exact.min() < 0 or exact.max() >= d):
+        raise ValueError(f"exact_inputs must index the d = {d} inputs, got {list(exact_inputs)}")
+    if len(exact) == d:
+        raise ValueError("exact_inputs names every input: an element polynomial in all its inputs needs no "
+                         "quadrature order (give at least one input that is not exact)")
+    n_free = d - len(exact)
+    m_exact = (_check_int(exact_degree, "exact_degree", 0) + 3) // 2
+    table = None
+    if table_input is not None:
+        table = _check_int(table_input, "table_input", 0)
+        if table >= d or table in set(exact.tolist()):
+            raise ValueError(f"table_input must index one of the d = {d} inputs that is not in exact_inputs, "
+                             f"got {table_input}")
+        if method != "stein":
+            raise ValueError("table_input needs method='stein' (a table's Jacobian jumps at every knot)")
+        knots = np.asarray(table_knots, dtype=float)
+        if knots.ndim != 1 or len(knots) < 3 or np.any(np.diff(knots) <= 0):
+            raise ValueError("table_knots must be an increasing 1-D array of at least 3 knots")
+        if not S_[table, table] > 0:
+            raise ValueError(f"input {table} (read from a table) has zero variance; the rule on its knots needs "
+                             "a positive one")
+    if len(exact) or table is not None:
+        free = [k for k in range(d) if k not in set(exact.tolist()) and k != table]
+        blocks = ([[table]] if table is not None else []) + [free, exact.tolist()]
+        L, _perm = _block_root(S_, blocks)
+        L_pinv = np.linalg.pinv(L)
+        n_gh = len(free)                 # Gauss-Hermite dimensions of raised order (besides the table's)
     if max_order is None:
-        max_order = min(MAX_RULE_ORDER, int(math.floor(MAX_NODES ** (1.0 / d) + 1e-9)))
-        while max_order ** d > MAX_NODES:  # floating-point safety of the root
+        budget = MAX_NODES // m_exact ** len(exact)
+        max_order = min(MAX_RULE_ORDER, int(math.floor(budget ** (1.0 / n_free) + 1e-9)))
+        while max_order ** n_free > budget:  # floating-point safety of the root
             max_order -= 1
     else:
-        max_order, _ = _validate_rule(max_order, d, "max_order")
+        max_order, _ = _validate_rule(max_order, n_free, "max_order")
     order = _check_int(order, "order")
     if order >= max_order:
         raise ValueError(f"order must be below max_order = {max_order} (the error estimate compares order with a "
@@ -363,8 +481,14 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
     if jacobian is not None and not callable(jacobian):
         raise ValueError(f"jacobian must be callable, got {type(jacobian).__name__}")
 
-    def evaluate(n: int) -> tuple[np.ndarray, np.ndarray, int]:
-        x, w = _rule(n, d)
+    def evaluate(n: int, stride: int = 1) -> tuple[np.ndarray, np.ndarray, int]:
+        if table is not None:
+            first = _knot_rule(knots, mu[table], L[table, 0], stride)
+            x, w = _mixed_rule(n, m_exact, 1 + n_gh, d, first=first)
+        elif len(exact):
+            x, w = _mixed_rule(n, m_exact, n_free, d)
+        else:
+            x, w = _rule(n, d)
         Z = mu + x @ L.T
         N = Z.shape[0]
         if method == "jacobian" and jacobian is None:
@@ -381,12 +505,35 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
         Ef = w @ F
         if method == "jacobian":
             K = np.einsum("n,nij->ij", w, J)
+        elif table is not None:
+            xc = x - w @ x
+            K = ((F - Ef).T * w) @ xc @ np.linalg.pinv((xc.T * w) @ xc) @ L_pinv
         else:
             K = ((F - Ef).T * w) @ x @ L_pinv
         return Ef, K, N
 
     orders = [order]
     Ef, K, n_eval = evaluate(order)
+    if not estimate and tol is None:
+        return GaussianGain(mean_value=Ef, gain=K, order=order, error_estimate=float("nan"), n_evaluations=n_eval,
+                            method=method, orders=(order,))
+    if table is not None:
+        # the knots' estimate (every second knot: the trapezoid's error is h^2), and the Gauss-Hermite one of
+        # the other non-polynomial inputs, if any
+        Ef2, K2, N = evaluate(order, stride=2)
+        n_eval += N
+        est = float(max(np.max(np.abs(Ef2 - Ef)), np.max(np.abs(K2 - K)))) / 3.0
+        if n_gh:
+            nxt = min(2 * order + 1, max_order)
+            Ef3, K3, N = evaluate(nxt)
+            n_eval += N
+            orders.append(nxt)
+            est = max(est, float(max(np.max(np.abs(Ef3 - Ef)), np.max(np.abs(K3 - K)))))
+        if tol is not None and est > tol:
+            raise ValueError(f"tol = {tol:.3g} not reached: the error estimate on the table's knots is {est:.3g} "
+                             "(refine the table's grid)")
+        return GaussianGain(mean_value=Ef, gain=K, order=order, error_estimate=est, n_evaluations=n_eval,
+                            method=method, orders=tuple(orders))
     while True:
         nxt = min(2 * orders[-1] + 1, max_order)
         Ef2, K2, N = evaluate(nxt)

@@ -29,7 +29,8 @@ from .track import MPH, alignment_psd, alignment_variance
 from .track import track_class as _track_class
 from .wheel_rail_gains import GAIN_COLUMNS, OutOfTableError, check_tables_fit, geometry_gains
 
-__all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "thesis_grid",
+__all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization", "statlin", "linearization",
+           "ROUTES", "thesis_grid",
            "default_grid", "G", "PDFS", "SLStatus"]
 
 #: the built-in densities of the inputs to the nonlinearities (DESIGN.md names); any density registered with
@@ -100,6 +101,11 @@ class StatlinResult:
         One-sided PSD per Hz of the truck and carbody lateral accelerations [g^2/Hz].
     branch : dict
         How the speed was reached: {start_mph, points, folds_mph} of the continuation (empty for a direct solve).
+    gain_quadrature : dict
+        The element route (:mod:`railgen.solvers.element_sl`): per wheel/rail element, the Gauss-Hermite order,
+        the error estimate of its gains against order 2n + 1, the nodes evaluated; empty for the tables route.
+    correlations : dict
+        The element route: the correlation of every pair of inputs of one element at the solution.
     """
 
     inputs: dict
@@ -118,6 +124,8 @@ class StatlinResult:
     quadrature_error: float = 0.0
     input_variance_outside_band: float = 0.0
     branch: dict = field(default_factory=dict)
+    gain_quadrature: dict = field(default_factory=dict)
+    correlations: dict = field(default_factory=dict)
     frequencies_hz: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     psd: dict = field(default_factory=dict, repr=False)
     acceleration_psd_g: dict = field(default_factory=dict, repr=False)
@@ -422,6 +430,10 @@ class EquivalentLinearization:
         """Solve the SL condition at this case's speed directly (no continuation); see :class:`StatlinResult`."""
         return self.result(self.fixed_point(sigma0))
 
+    def _solution_residual(self, sigma, var_z) -> float:
+        """``max |log sigma_c - log sigma|`` at the solution (a condition on other unknowns overrides it)."""
+        return float(np.max(np.abs(0.5 * np.log(var_z) - np.log(sigma))))
+
     def acceleration_outputs(self) -> list:
         """(coordinate index, label) of the lateral accelerations reported: none for a generic system; the vehicle
         (:class:`StatisticalLinearization`) gives its trucks' and carbody's lateral coordinates by role."""
@@ -468,7 +480,7 @@ class EquivalentLinearization:
         stable = bool(np.max(mds["eigenvalues"].real) < 0)
         status = SLStatus.STABLE if stable else SLStatus.UNSTABLE
         var_z = self._integrate(np.abs(Hz) ** 2)
-        residual = float(np.max(np.abs(0.5 * np.log(var_z) - np.log(fp.sigma))))
+        residual = self._solution_residual(fp.sigma, var_z)
         if message is None:
             message = "converged: a stationary response" if stable else (
                 "a fixed point exists, but the equivalent linear system is unstable (least damped mode "
@@ -940,8 +952,9 @@ def statlin(model, gains="heumann", pdf="gaussian", speed_mph=40.0, track_class=
     profile : str, optional
         Deprecated name of ``gains``.
     **options
-        Keyword options of :class:`StatisticalLinearization`: ``scheme``, ``sigma_low``, ``parameters``, ``tol``,
-        ``max_iterations``, ``geometry``, ``blend_speeds_mph``, ``thesis_bounds``.
+        Keyword options of :func:`linearization`: ``route``, and those of the route's class (``scheme``,
+        ``sigma_low``, ``parameters``, ``tol``, ``max_iterations``, ``geometry``, ``blend_speeds_mph``,
+        ``thesis_bounds``; ``order`` for the element route).
 
     Returns
     -------
@@ -951,9 +964,59 @@ def statlin(model, gains="heumann", pdf="gaussian", speed_mph=40.0, track_class=
     if start_mph is not None and not start_mph > 0:
         raise ValueError(f"start_mph must be a positive speed (where the branch starts), got {start_mph}")
     gains = renamed("profile", "gains", profile, gains, "heumann")
-    sl = StatisticalLinearization(model, gains, pdf, speed_mph, track_class, grid, **options)
+    sl = linearization(model, gains, pdf, speed_mph, track_class, grid, **options)
     if start_mph is None or speed_mph <= start_mph or sl.scheme != "newton":
         return sl.solve()
     from .continuation import follow_branch
     br = follow_branch(sl.with_speed(start_mph), [speed_mph])
     return br.result_at(speed_mph)
+
+
+#: how the equivalent gains are obtained: ``tables`` (the thesis's describing functions of the thesis level's odd
+#: geometric functions, from the Appendix D tables or a geometry's own tables; Chapter 4) or ``elements``
+#: (every level: Gaussian gains of the generated wheel/rail elements by quadrature, :mod:`railgen.solvers.element_sl`)
+ROUTES = ("tables", "elements")
+
+
+def linearization(model, gains="heumann", pdf="gaussian", speed_mph=40.0, track_class=6, grid="thesis", *,
+                  route=None, **options) -> EquivalentLinearization:
+    """The statistical-linearization problem of a model for one case, by the route its level allows.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    gains : {"heumann", "new_aar"}
+        The Appendix D tables (tables route), or for the element route without ``geometry`` the geometry
+        recovered from them (:func:`railgen.solvers.geometry_recovery.load_geometry`).
+    pdf, speed_mph, track_class, grid
+        As for :func:`statlin`; the element route is Gaussian (``pdf="gaussian"``).
+    route : {"tables", "elements"}, optional
+        Default: ``tables`` for a model with the thesis level's ``eqlin``, ``elements`` otherwise (:data:`ROUTES`).
+    **options
+        Keyword options of :class:`StatisticalLinearization` or
+        :class:`railgen.solvers.element_sl.ElementStatisticalLinearization`.
+
+    Returns
+    -------
+    EquivalentLinearization
+    """
+    if route is None:
+        route = "tables" if "eqlin" in model.manifest["functions"] else "elements"
+    if route not in ROUTES:
+        raise ValueError(f"unknown route {route!r}; known routes: {', '.join(ROUTES)}")
+    if route == "tables":
+        if options.pop("order", None) is not None:
+            raise ValueError("order (the quadrature order) belongs to the element route (route='elements')")
+        return StatisticalLinearization(model, gains, pdf, speed_mph, track_class, grid, **options)
+    if pdf != "gaussian":
+        raise ValueError(f"the element route's gains are Gaussian expectations (Atalik and Utku), so pdf must be "
+                         f"'gaussian', got {pdf!r}; the other densities need the thesis level's tables route")
+    if options.pop("blend_speeds_mph", None) is not None:
+        raise ValueError("blend_speeds_mph belongs to the tables route (the trapezoidal_gaussian density)")
+    from .element_sl import ElementStatisticalLinearization
+    geometry = options.pop("geometry", None)
+    label = "custom geometry"
+    if geometry is None:
+        from .geometry_recovery import load_geometry
+        geometry, label = load_geometry(gains, model), f"{gains} (geometry recovered from Appendix D)"
+    return ElementStatisticalLinearization(model, geometry, speed_mph, track_class, grid, label=label, **options)

@@ -23,7 +23,7 @@ from ._plotting import face_plot
 from .continuation import follow_branch
 from .fixed_point import SLStatus
 from .stability import label_tracked_modes, least_damped_mode, mac, track_modes
-from .statlin import StatisticalLinearization
+from .statlin import linearization
 
 __all__ = ["StabilitySweep", "stability_sweep", "speed_range", "mac"]
 
@@ -175,7 +175,7 @@ def stability_sweep(model, speeds_mph, gains="heumann", pdf="gaussian", track_cl
     profile : str, optional
         Deprecated name of ``gains``.
     **options
-        Keyword options of :class:`~railgen.solvers.statlin.StatisticalLinearization` (``scheme``, ``sigma_low``,
+        Keyword options of :func:`railgen.solvers.statlin.linearization` (``route``, ``scheme``, ``sigma_low``,
         ``parameters``, ``geometry``, ``blend_speeds_mph``, ...).  With the ``anderson`` or ``thesis`` scheme the
         speeds are solved one after the other from the previous solution (natural continuation, no folds).
 
@@ -188,10 +188,11 @@ def stability_sweep(model, speeds_mph, gains="heumann", pdf="gaussian", track_cl
         raise ValueError(f"start_mph must be a positive speed (where the branch starts), got {start_mph}")
     start = speeds[0] if start_mph is None else min(float(start_mph), speeds[0])
     gains = renamed("profile", "gains", profile, gains, "heumann")
-    sl0 = StatisticalLinearization(model, gains, pdf, start, track_class, grid, **options)
+    sl0 = linearization(model, gains, pdf, start, track_class, grid, **options)
     inputs = {"model": model.name, "gains": sl0.gain_tables, "profile": sl0.gain_tables, "pdf": pdf, "track_class": sl0.track.number,
               "grid": sl0.grid, "scheme": sl0.scheme, "start_mph": start} | \
-             {k: v for k, v in options.items() if k not in ("parameters", "geometry", "scheme")}
+             {k: v for k, v in options.items() if k not in ("parameters", "geometry", "scheme")} | \
+             {"route": sl0.case().get("route", "tables")}
     if options.get("parameters"):
         inputs["parameters"] = dict(options["parameters"])
     if sl0.scheme != "newton":

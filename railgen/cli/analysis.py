@@ -43,7 +43,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     from ..solvers.sweep import stability_sweep
 
     speeds = speed_range(args.speeds_mph)
-    model = model_for(args.vehicle, getattr(args, "carbody", None))
+    model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     try:
         sw = stability_sweep(model, speeds, start_mph=args.start_mph, **sl_options(args, model))
     except ValueError as exc:

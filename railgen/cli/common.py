@@ -55,37 +55,45 @@ def vehicle_choice(value: str | None, carbody: str | None = None):
         raise CLIError(str(exc)) from None
 
 
-def model_for(vehicle: str, carbody: str | None = None, level: str | None = None):
-    """The generated model a ``--vehicle`` (and ``--carbody``, ``--level``) names, loaded and checked.
+def model_for(vehicle: str, carbody: str | None = None, level: str | None = None,
+              creep_law: str = "linear_kalker"):
+    """The generated model a ``--vehicle`` (and ``--carbody``, ``--level``, ``--creep-law``) names, loaded and
+    checked.
 
-    A built-in vehicle's model comes from the user cache or the package; a description file's model is identified by
-    the file's content, and generated into the user cache when there is none for it yet (or only a stale one).
+    A built-in vehicle's thesis-level model comes from the user cache or the package; its other levels, and a
+    description file's models (identified by the file's content), are generated into the user cache when there is
+    none yet (or only a stale one).
     """
     from ..models import BUILTIN_VEHICLES, ModelError, load_model
+    from ..contract import models_cache_dir
 
     if vehicle in ("half", "full"):
         vehicle, carbody = "sdp40", carbody or vehicle
     carbody = carbody or "half"
     if carbody not in ("half", "full"):
         raise CLIError(f"--carbody {carbody!r}: use half or full")
+    suffix = "_saturated" if creep_law == "heuristic_saturation" else ""
     if vehicle in BUILTIN_VEHICLES:
-        name = f"{vehicle}_{carbody}_{level or 'thesis'}"
+        from ..derivation.description import builtin_description
+        name = f"{vehicle}_{carbody}_{level or 'thesis'}{suffix}"
         try:
             return load_model(name)
         except ModelError as exc:
-            raise CLIError(str(exc)) from None
-    description, _ = vehicle_choice(vehicle, carbody)
-    name = f"{description.name}_{carbody}_{level or description.level}"
-    try:
-        model = load_model(name)
-        if model.manifest["description_hash"] == description.text_hash:
-            return model
-    except ModelError:                 # none yet, or a stale one (StaleModelError): generate it below
-        pass
+            if (level or "thesis") == "thesis" and not suffix:
+                raise CLIError(str(exc)) from None
+        description = builtin_description(vehicle)
+    else:
+        description, _ = vehicle_choice(vehicle, carbody)
+        name = f"{description.name}_{carbody}_{level or description.level}{suffix}"
+        try:
+            model = load_model(name)
+            if model.manifest["description_hash"] == description.text_hash:
+                return model
+        except ModelError:                 # none yet, or a stale one (StaleModelError): generate it below
+            pass
     from ..derivation.generate import generate
-    from ..contract import models_cache_dir
     try:
-        generate(description, (carbody,), level, models_cache_dir())
+        generate(description, (carbody,), level, models_cache_dir(), creep_law=creep_law)
         return load_model(name, folder=models_cache_dir())
     except (ValueError, ModelError) as exc:
         raise CLIError(str(exc)) from None
@@ -94,6 +102,10 @@ def model_for(vehicle: str, carbody: str | None = None, level: str | None = None
 def sl_options(args, model=None) -> dict:
     o = {"gains": args.gains, "pdf": args.pdf, "track_class": args.track_class, "grid": args.grid,
          "scheme": args.scheme}
+    if getattr(args, "route", None):
+        o["route"] = args.route
+    if getattr(args, "order", None) is not None:
+        o["order"] = args.order
     if getattr(args, "geometry", None):
         from ..studies.specs import geometry_from_spec
         o["geometry"], _ = geometry_from_spec(model, args.geometry)
@@ -102,7 +114,8 @@ def sl_options(args, model=None) -> dict:
 
 def run_case(args, solve):
     """Run an analysis on the chosen model; a ValueError is a user error.  Returns (model, result, dict)."""
-    model = model_for(args.vehicle, getattr(args, "carbody", None))
+    model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
+                      getattr(args, "creep_law", "linear_kalker"))
     try:
         result = solve(model)
     except ValueError as exc:
@@ -151,6 +164,16 @@ def add_case_options(p, speed: bool):
                    "continuation")
     p.add_argument("--geometry", help="a wheel/rail geometry whose describing functions replace the Appendix D "
                    "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
+    p.add_argument("--level", help="wheelset equation level (default thesis): general, linear_creep, thesis, "
+                   "small_angle, linear_profile or conical (generated into the user cache when needed)")
+    p.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default) or heuristic_saturation "
+                   "(level general)")
+    p.add_argument("--route", choices=("tables", "elements"),
+                   help="how the equivalent gains are made: tables (the thesis level's describing functions; its "
+                   "default) or elements (Gaussian gains of the generated wheel/rail elements by quadrature; every "
+                   "level, the default off the thesis level)")
+    p.add_argument("--order", type=int, help="elements route: the Gauss-Hermite order in an element's "
+                   "non-polynomial inputs besides the excursion (default by the node budget)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="folder for the figures (PNG and SVG)")
     if speed:

@@ -1,0 +1,155 @@
+"""Statistical linearization at every level from the generated elements (issue 12): against the thesis's tables
+route on the same geometry, against the exact linear covariance, and the quadrature against closed forms."""
+import numpy as np
+import pytest
+
+from railgen.derivation.description import default_description
+from railgen.derivation.generate import generate
+from railgen.models import load_model
+from railgen.solvers.covariance import stationary_covariance
+from railgen.solvers.element_sl import ElementStatisticalLinearization
+from railgen.solvers.gaussian_gains import gaussian_expectation
+from railgen.solvers.statlin import statlin
+from railgen.studies.specs import geometry_from_spec
+
+THESIS = load_model("sdp40_half_thesis")
+HEUMANN, _ = geometry_from_spec(THESIS, "heumann")
+
+
+def _model(description, level, tmp_path_factory, creep_law="linear_kalker", variant="half"):
+    folder = tmp_path_factory.getbasetemp() / "element_models"
+    name = f"{description.name}_{variant}_{level}" + ("_saturated" if creep_law == "heuristic_saturation" else "")
+    if not (folder / name / "manifest.json").is_file():
+        generate(description, (variant,), level, folder, creep_law=creep_law)
+    return load_model(name, folder=folder)
+
+
+@pytest.mark.parametrize("speed", [40.0, 60.0])
+def test_thesis_level_elements_equal_tables_route(speed):
+    """The element route (Gaussian gains of the generated wheel/rail functions by quadrature) reproduces the
+    tables route (describing functions (4.47)-(4.51) of the same geometry) at the thesis level: every rms within
+    0.5 % (measured: 0.03 %)."""
+    tables = statlin(THESIS, speed_mph=speed, geometry=HEUMANN)
+    elements = statlin(THESIS, speed_mph=speed, geometry=HEUMANN, route="elements")
+    assert tables.status == elements.status == "stable"
+    assert elements.inputs["route"] == "elements"
+    for k, v in tables.rms.items():
+        assert elements.rms[k] == pytest.approx(v, rel=5e-3), k
+    # the quadrature reports its order and an error estimate per element
+    for q in elements.gain_quadrature.values():
+        assert q["order"] > 0 and 0 <= q["error_estimate"] < 0.01 * q["largest_gain"]
+
+
+def test_element_form_linearized_at_rest_is_the_rhs_jacobian():
+    """With each element's gains its exact Jacobian at the centred position (by AD of its generated function),
+    the element form's matrices give the AD Jacobian of the nonlinear rhs (an independent route: the rhs is
+    assembled from the nonlinear residuals, the element form from the terms the derivation identified)."""
+    import casadi as ca
+    m = THESIS
+    sl = ElementStatisticalLinearization(m, HEUMANN, 60.0)
+    p, V = m.parameters(), sl.V
+    g = np.zeros(len(sl.gain_names))
+    look = m.function("geometry_at")
+    for e in sl.elements:
+        f = e["function"]
+        z = ca.MX.sym("z", f.numel_in(0))
+        jf = ca.Function("j", [z], [ca.jacobian(f(z, look(z[0], HEUMANN), p, V), z)])
+        g[e["gains"]] = np.array(jf(np.zeros(f.numel_in(0))))
+    # the suspension elements' gains: their slopes at rest (inside the dead band, the hardening spring's k1);
+    # the Coulomb element has none, so the comparison leaves out its rows by giving it a zero gain on both sides
+    for kind, iz, ig, pr in sl.suspension:
+        g[ig] = {"deadband_spring": 0.0, "hardening_spring": pr.get("stiffness", 0.0), "coulomb": 0.0}[kind]
+    M, C, K, B0, B1 = sl.matrices(g)
+    A, _ = m.rhs_jacobian()(np.zeros(len(m.states)), np.zeros(len(m.manifest["inputs"])), p, V, HEUMANN)
+    A = np.array(A)
+    n = len(m.coordinates)
+    Minv = np.linalg.inv(M)
+    A_el = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+    # the rhs at rest: the Coulomb centreplate's sign() has zero slope, as its zero gain here
+    assert np.allclose(A_el, A, rtol=1e-9, atol=1e-9 * np.abs(A).max())
+
+
+def test_linear_model_equals_lyapunov(tmp_path_factory):
+    """The SDP40 at the conical level (profile constants of a cone added to its description) with its suspension
+    made linear (no dead band, no hardening, no centreplate friction) on a conical geometry is a linear system:
+    the element route's SL is then its linear response, and its variances equal the exact stationary covariance
+    (Lyapunov, shaping filter, Pade delays)."""
+    from railgen.derivation.description import parse_description
+    from railgen.models import builtin_description_raw
+    raw = builtin_description_raw("sdp40")
+    raw["parameters"].update({"lambda": 0.05, "Delta": 0.0, "a1": 0.05})
+    m = _model(parse_description(raw, "sdp40 with a cone"), "conical", tmp_path_factory)
+    P = dict(zip(THESIS.parameter_names, THESIS.parameters()))
+    linear = {"delta_y_1": 0.0, "delta_y_2": 0.0, "delta_y_3": 0.0, "Tcp": 0.0,
+              **{f"kpsi2_{i}": P[f"kpsi1_{i}"] for i in (1, 2, 3)}}
+    sl = ElementStatisticalLinearization(m, geometry_from_spec(m, "conical:0.05")[0], 60.0, parameters=linear,
+                                         grid=np.logspace(-4, 2.5, 30001))
+    res = sl.solve()
+    assert res.status == "stable"
+    M, C, K, B0, B1 = sl.matrices(sl.gains(res_unknowns(sl, res)))
+    var_l = stationary_covariance(M, C, K, B0, B1, sl.tau, sl.Zx, sl.Zu, sl.V, sl.track, pade_sections=8)
+    got = np.array([res.rms[k] for k in sl.z_names]) ** 2
+    # the vehicle's responses; the alignment's own rate (an input of the roll element) has a spectrum that falls
+    # as 1/omega^2 only, so 0.8 % of its variance lies above the grid's 316 Hz
+    vehicle = [k for k, z in enumerate(sl.z_names) if not z.startswith("u_")]
+    assert np.allclose(got[vehicle], var_l[vehicle], rtol=5e-4)
+    assert np.max(np.abs(got[vehicle] / var_l[vehicle] - 1)[:9]) < 1e-6      # displacements and strokes
+
+
+def res_unknowns(sl, res):
+    """The solver's unknowns of a result: its rms values and correlations."""
+    C = np.diag([res.rms[z] ** 2 for z in sl.z_names])
+    for (a, b) in sl.pairs:
+        C[a, b] = C[b, a] = res.correlations[f"{sl.z_names[a]},{sl.z_names[b]}"] * np.sqrt(C[a, a] * C[b, b])
+    return sl.unknowns(C)
+
+
+@pytest.mark.parametrize("level", ["general", "linear_creep", "small_angle"])
+def test_every_level_converges(level, tmp_path_factory):
+    """SL converges at the levels whose wheel/rail terms are products of even and odd functions and the motion,
+    and stays near the thesis level at 40 mph (the levels differ little on a tread contact)."""
+    m = _model(default_description(), level, tmp_path_factory)
+    res = statlin(m, speed_mph=40.0)
+    assert res.status == "stable" and res.inputs["route"] == "elements"
+    ref = statlin(THESIS, speed_mph=40.0, geometry=HEUMANN)
+    assert res.rms["excursion_1"] == pytest.approx(ref.rms["excursion_1"], rel=0.1)
+
+
+def test_two_input_element_closed_form():
+    """tanh(y) psi with (y, psi) jointly Gaussian: E[d/dy] = E[sech^2(y) psi] and E[d/dpsi] = E[tanh y] have closed
+    forms through the conditional mean of psi given y, reduced to 1-D integrals done by scipy's adaptive quad; the
+    quadrature with psi exact (order 2) matches to 1e-8, and reports its order and estimate."""
+    from scipy import integrate
+    S = np.array([[0.3, 0.12], [0.12, 0.5]])
+    mu = np.array([0.2, -0.1])
+    f = lambda z: np.tanh(z[:, 0]) * z[:, 1]  # noqa: E731
+    g = gaussian_expectation(f, mu, S, 40, method="stein", exact_inputs=[1], exact_degree=1, tol=1e-10)
+    s = np.sqrt(S[0, 0])
+    pdf = lambda y: np.exp(-0.5 * ((y - mu[0]) / s) ** 2) / (np.sqrt(2 * np.pi) * s)  # noqa: E731
+    cond = lambda y: mu[1] + S[0, 1] / S[0, 0] * (y - mu[0])  # noqa: E731
+    d_y = integrate.quad(lambda y: (1 - np.tanh(y) ** 2) * cond(y) * pdf(y), -np.inf, np.inf, epsabs=1e-13)[0]
+    d_p = integrate.quad(lambda y: np.tanh(y) * pdf(y), -np.inf, np.inf, epsabs=1e-13)[0]
+    assert g.gain[0] == pytest.approx([d_y, d_p], abs=1e-8)
+    assert g.order >= 40 and g.error_estimate <= 1e-10
+
+
+def test_table_knot_rule_is_exact_for_a_piecewise_linear_table():
+    """On a table's knots the rule integrates a piecewise-linear function as the trapezoid on the knots does:
+    the gain of an odd table equals the trapezoidal describing function (4.17) on the same knots."""
+    knots = np.linspace(-1, 1, 201)
+    table = np.where(np.abs(knots) < 0.3, 0.05 * knots, np.sign(knots) * (0.015 + 0.4 * (np.abs(knots) - 0.3)))
+    f = lambda z: np.interp(z[:, 0], knots, table)  # noqa: E731
+    s = 0.2
+    g = gaussian_expectation(f, [0.0], [[s * s]], 8, method="stein", table_input=0, table_knots=knots)
+    w = np.exp(-0.5 * (knots / s) ** 2)
+    ref = np.trapezoid(knots * table * w, knots) / np.trapezoid(knots * knots * w, knots)
+    assert g.gain[0, 0] == pytest.approx(ref, rel=1e-12)
+    assert g.error_estimate > 0
+
+
+def test_asymmetric_geometry_is_refused_by_name():
+    """A geometry that is not mirror-symmetric gives the response a mean; the element route says so."""
+    bad = HEUMANN.copy()
+    bad[:, 0] += 0.01                      # the left radius larger everywhere
+    with pytest.raises(ValueError, match="mean"):
+        ElementStatisticalLinearization(THESIS, bad, 40.0).solve()
