@@ -13,9 +13,10 @@ parameters, gains and geometry columns):
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
 * ``delays(p, V) -> tau``: the time each axle runs behind the first;
 * the element form, at every level (issue 12): ``element_inputs(x, u, p)``, the inputs of the wheel/rail elements
-  (manifest ``element_inputs``); ``element_<name>(z, g, p, V) -> h``, each element's outputs (its terms of the
-  residuals named in the manifest's ``elements``) with g = ``geometry_at(dy, geometry)``, the table read at the
-  excursion z[0] as the rhs reads it; ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``, the
+  (manifest ``element_inputs``); ``element_<name>(z, c) -> h``, each element's outputs (its terms of the residuals
+  named in the manifest's ``elements``) from its motion inputs and its coefficients
+  ``c = element_<name>_coefficients(g, p, V)``, g = ``geometry_at(dy, geometry)`` the table read at the excursion
+  z[0] as the rhs reads it; ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``, the
   equivalent linear system with every element a gain matrix (manifest ``element_gains``).
 """
 from __future__ import annotations
@@ -162,9 +163,10 @@ def _geometry_at(look, dy, G) -> list:
 
 def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qdd, u, ud, V, look,
                        n_grid) -> dict:
-    """``element_inputs(x, u, p)``; one ``element_<name>(z, g, p, V) -> h`` per wheel/rail element, g the geometry
-    at the element's excursion z[0] as ``geometry_at(dy, geometry) -> g`` gives it (r_L, r_R, delta_L, delta_R, phi
-    and d phi / d dy, the rhs's own lookup); and ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``."""
+    """``element_inputs(x, u, p)``; per wheel/rail element ``element_<name>(z, c) -> h`` with its coefficients
+    ``c = element_<name>_coefficients(g, p, V)``, g the geometry at the element's excursion z[0] as
+    ``geometry_at(dy, geometry) -> g`` gives it (r_L, r_R, delta_L, delta_R, phi and d phi / d dy, the rhs's own
+    lookup; :func:`_split_coefficients`); and ``eqlin_elements(gains, p, V) -> (M, C, K, B0, B1)``."""
     out = {}
     zin = to_casadi(list(model.element_inputs.values()), mapping, cache)
     out["element_inputs"] = ca.Function("element_inputs", [xq, uu, p], [zin], ["x", "u", "p"], ["z"])
@@ -174,12 +176,18 @@ def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qd
         geo_syms = model.geometry[(i - 1) * per_axle:i * per_axle]
         zs = ca.SX.sym("z", len(el["inputs"]))
         gs = ca.SX.sym("g", per_axle)
+        motion = {sym for sym in el["input_expressions"][1:] if sym.is_Symbol}
+        outputs, coefficients = _split_coefficients(el["outputs"], motion)
+        cs = ca.SX.sym("c", len(coefficients))
         local = {**mapping}
-        local.update({sym: zs[k] for k, sym in enumerate(el["input_expressions"]) if sym.is_Symbol})
         local.update({sym: gs[k] for k, sym in enumerate(geo_syms)})
-        h = to_casadi(el["outputs"], local, {})
-        out[f"element_{el['name']}"] = ca.Function(f"element_{el['name']}", [zs, gs, p, V], [h],
-                                                   ["z", "g", "p", "V"], ["h"])
+        c = to_casadi(coefficients, local, {})
+        out[f"element_{el['name']}_coefficients"] = ca.Function(
+            f"element_{el['name']}_coefficients", [gs, p, V], [c], ["g", "p", "V"], ["c"])
+        local = {sym: zs[k] for k, sym in enumerate(el["input_expressions"]) if sym.is_Symbol}
+        local.update({sp.Symbol(f"_c{k}"): cs[k] for k in range(len(coefficients))})
+        h = to_casadi(outputs, local, {})
+        out[f"element_{el['name']}"] = ca.Function(f"element_{el['name']}", [zs, cs], [h], ["z", "c"], ["h"])
     dy = ca.MX.sym("dy")
     G = ca.MX.sym("geometry", n_grid, len(GEOMETRY_COLUMNS))
     out["geometry_at"] = ca.Function("geometry_at", [dy, G], [ca.vertcat(*_geometry_at(look, dy, G))],
@@ -192,11 +200,50 @@ def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qd
     return out
 
 
+def _split_coefficients(exprs, motion: set) -> tuple[list, list]:
+    """An element's outputs as functions of its motion inputs and of coefficients free of them: every maximal
+    subexpression without a motion variable (the geometric functions of the excursion, the parameters, the speed)
+    becomes a coefficient ``_c<k>``.  The coefficients are evaluated once per knot of the geometry table and the
+    motion part once per node of the quadrature, so a rule of many nodes pays the geometry only per knot."""
+    coefficients, memo = [], {}
+
+    def coefficient(e):
+        k = len(coefficients)
+        coefficients.append(e)
+        return sp.Symbol(f"_c{k}")
+
+    def walk(e):
+        got = memo.get(e)
+        if got is not None:
+            return got
+        if e.is_Number or isinstance(e, sp.logic.boolalg.BooleanAtom):
+            out = e
+        elif isinstance(e, (sp.core.relational.Relational, sp.And, sp.Or, sp.Not)):
+            out = e.func(*[walk(a) for a in e.args])          # a condition: its sides become coefficients
+        elif not (e.free_symbols & motion):
+            out = coefficient(e)
+        elif e.is_Add or e.is_Mul:
+            free = [a for a in e.args if not (a.free_symbols & motion)]
+            held = [walk(a) for a in e.args if a.free_symbols & motion]
+            parts = held + ([walk(e.func(*free))] if free else [])
+            out = e.func(*parts)
+        elif e.args:
+            out = e.func(*[walk(a) for a in e.args])
+        else:
+            out = e
+        memo[e] = out
+        return out
+
+    return [walk(sp.sympify(e)) for e in exprs], coefficients
+
+
 def element_manifest(model: VehicleModel) -> list[dict]:
     """The manifest's record of the wheel/rail elements (names, inputs, degrees, residual rows, gains)."""
     keep = ("name", "kind", "wheelset", "inputs", "degrees", "polynomial_degree", "rows", "row_names", "gains",
             "constants")
-    return [{k: el[k] for k in keep} | {"function": f"element_{el['name']}"} for el in model.elements or []]
+    return [{k: el[k] for k in keep} | {"function": f"element_{el['name']}",
+                                        "coefficients": f"element_{el['name']}_coefficients"}
+            for el in model.elements or []]
 
 
 #: outputs of ``geometry_functions``: the odd geometric nonlinearities of the thesis level (4.37)-(4.41) and the even

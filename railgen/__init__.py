@@ -11,7 +11,9 @@ commands never pay for sympy:
 * :func:`load_model` -- a generated CasADi model (refusing a stale one);
 * :func:`statlin`, :func:`stability_sweep`, :func:`least_damped_mode` -- statistical linearization (Chapter 4)
   and eigen-stability; :class:`SLStatus`, :func:`solve_fixed_point`, :func:`follow_branch` (the SL condition as a
-  system of equations and its branch in speed), :func:`track_modes`, :func:`name_mode`;
+  system of equations and its branch in speed), :func:`track_modes`, :func:`name_mode`; at every level,
+  :func:`linearization` and :class:`ElementStatisticalLinearization` (Gaussian gains of the generated wheel/rail
+  elements by :func:`gaussian_expectation`);
 * :func:`simulate`, :func:`trace_statistics` -- the time-domain simulation (Chapter 3) and its statistics;
 * :func:`ramp_bifurcation`, :func:`hunting_speed`, :func:`judge_motion` -- the nonlinear critical speed from the
   simulation (ramping method, disturbed runs); :func:`shoot`, :func:`orbit_branch` -- periodic orbits by shooting;
@@ -46,6 +48,9 @@ _EXPORTS = {
     "statlin": "railgen.solvers.statlin",
     "StatisticalLinearization": "railgen.solvers.statlin",
     "StatlinResult": "railgen.solvers.statlin",
+    "linearization": "railgen.solvers.statlin",
+    "ElementStatisticalLinearization": "railgen.solvers.element_sl",
+    "gaussian_expectation": "railgen.solvers.gaussian_gains",
     "describing_gain": "railgen.solvers.describing",
     "register_density": "railgen.solvers.describing",
     "stability_sweep": "railgen.solvers.sweep",

@@ -16,9 +16,10 @@ a polynomial integrated exactly, a stated order in the excursion and an error es
 suspension elements keep their describing functions (4.53), (4.55), (4.58).  The equivalent linear system is the
 generated ``eqlin_elements`` with these gains.
 
-The self-consistency condition is now one on the joint statistics of the inputs: the rms of every input, and the
-correlation of every pair of inputs of one element, must reproduce themselves.  In the solvers' coordinates the
-unknowns are ``x = [log sigma; atanh rho]`` (and the means, where a mean exists), so the Newton solver, the
+The self-consistency condition is now one on the joint statistics of the inputs: the covariance of the inputs of
+every element, and the rms of every other input, must reproduce themselves.  In the solvers' coordinates the
+unknowns are, per element, the Cholesky factor of its inputs' covariance as ``[log L_kk; L_jk / ref_j]``, so the
+Newton solver, the
 continuation in speed and the stability analysis of the thesis's SL (:mod:`railgen.solvers.fixed_point`,
 :mod:`railgen.solvers.continuation`, :mod:`railgen.solvers.sweep`) take this problem as they take that one; its
 Jacobian is by differences (the gains are integrals of tables, not closed forms).
@@ -43,6 +44,7 @@ DEFAULT_ORDER = 48
 #: the largest share of an excursion's Gaussian allowed beyond the geometry table (as for the tables route)
 TABLE_TAIL = 0.02
 _MAX_NODES = 4096            # times 16: the node budget of one element's rule
+_COMPILE_ABOVE = 1e5         # instructions times nodes above which an element's mapped function is compiled
 
 
 class ElementStatisticalLinearization(StatisticalLinearization):
@@ -135,6 +137,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         self._plan_elements()
         self.gain_owner = np.zeros(len(self.gain_names), dtype=int)      # not separable: see log_jacobian
         self._set_speed(float(speed_mph))
+        self.initial_sigma()                 # fixes the reference scales of the unknowns (and checks the means)
 
     # --- the unknowns ---------------------------------------------------------------------------------------------
     def _plan_elements(self):
@@ -150,17 +153,28 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             budget = _MAX_NODES * 16 // ((el["polynomial_degree"] + 3) // 2) ** len(exact) // len(self.knots)
             order = self.order or (min(DEFAULT_ORDER, max(3, int(budget ** (1.0 / n_gh)))) if n_gh else
                                    DEFAULT_ORDER)
+            if n_gh > 1 and self.order is None:
+                order = 3          # several non-polynomial motion inputs: exact to degree 5 in each (see notes)
             rows = len(el["rows"])
             g_idx = np.array([gi[g] for g in el["gains"]]).reshape(rows, len(idx))
             c_idx = np.array([gi[c] for c in el["constants"]])
             self.elements.append({"name": el["name"], "z": idx, "exact": exact, "degree": el["polynomial_degree"],
                                   "order": order, "gains": g_idx, "constants": c_idx,
-                                  "function": m.function(el["function"])})
+                                  "function": m.function(el["function"]),
+                                  "coefficients": m.function(el["coefficients"])})
             pairs += [(a, b) for k, a in enumerate(idx) for b in idx[k + 1:]]
         self.pairs = sorted(set((min(a, b), max(a, b)) for a, b in pairs))
         self.n_sigma = len(self.z_names)
-        self.unknown_names = [f"sigma:{z}" for z in self.z_names] + \
-            [f"rho:{self.z_names[a]},{self.z_names[b]}" for a, b in self.pairs]
+        # the unknowns: per element, the Cholesky factor of its inputs' covariance (log of the conditional
+        # deviations, then the ratios L_jk / L_kk), and the rms of every other input
+        in_element = {int(i) for e in self.elements for i in e["z"]}
+        self.blocks = [np.asarray(e["z"]) for e in self.elements] + \
+            [np.array([k]) for k in range(self.n_sigma) if k not in in_element]
+        names = []
+        for b in self.blocks:
+            names += [f"conditional_sigma:{self.z_names[k]}" for k in b]
+            names += [f"ratio:{self.z_names[b[j]]},{self.z_names[b[k]]}" for j in range(len(b)) for k in range(j)]
+        self.unknown_names = names
         suspension = []
         P = self._pmap
         for zname, info in m.manifest["nonlinear_elements"].items():
@@ -172,48 +186,144 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         self.suspension = suspension
 
     def statistics(self, s):
-        """The rms vector and the covariance matrix of the inputs from the solver's positive unknowns ``s``."""
+        """The rms vector and the covariance matrix of the inputs (within each element; zero across) from the
+        solver's positive unknowns ``s``."""
         x = np.log(np.asarray(s, dtype=float))
-        sigma = np.exp(x[:self.n_sigma])
-        C = np.diag(sigma ** 2)
-        for (a, b), xr in zip(self.pairs, x[self.n_sigma:]):
-            C[a, b] = C[b, a] = np.tanh(xr) * sigma[a] * sigma[b]
-        return sigma, C
+        C = np.zeros((self.n_sigma, self.n_sigma))
+        pos = 0
+        for b in self.blocks:
+            d = len(b)
+            diag = np.exp(x[pos:pos + d])
+            pos += d
+            L = np.diag(diag)
+            ref = self._reference_scales()[b]
+            for j in range(d):
+                for k in range(j):
+                    L[j, k] = x[pos] * ref[j]
+                    pos += 1
+            C[np.ix_(b, b)] = L @ L.T
+        return np.sqrt(np.diag(C)), C
 
     def unknowns(self, C) -> np.ndarray:
-        """The solver's positive unknowns of a covariance matrix of the inputs: exp([log sigma; atanh rho])."""
-        sigma = np.sqrt(np.diag(C))
-        rho = np.array([C[a, b] / (sigma[a] * sigma[b]) for a, b in self.pairs])
-        rho = np.clip(rho, -1 + 1e-15, 1 - 1e-15)     # round-off of an exact correlation; |rho| <= 1 by Cauchy-Schwarz
-        return np.exp(np.concatenate([np.log(sigma), np.arctanh(rho)]))
+        """The solver's positive unknowns of a covariance matrix of the inputs: per block (an element's inputs,
+        or one other input) the Cholesky factor L as exp([log L_kk; L_jk / ref_j]), ref the fixed reference
+        scales (:meth:`_reference_scales`; |L_jk| <= sigma_j, so these stay of order one).  The conditional deviations
+        stay well scaled where two inputs are almost fully correlated (a wheelset's lateral velocity and the
+        alignment's rate at low speed), where a correlation coefficient would sit at 1 - 1e-6."""
+        out = []
+        for b in self.blocks:
+            S = C[np.ix_(b, b)]
+            try:
+                L = np.linalg.cholesky(S)
+            except np.linalg.LinAlgError:
+                w, V = np.linalg.eigh(S)
+                L = np.linalg.cholesky((V * np.clip(w, 1e-300 + 1e-14 * w.max(), None)) @ V.T)
+            dg = np.diag(L)
+            ref = self._reference_scales()[b]
+            out.append(np.log(dg))
+            out.append(np.array([L[j, k] / ref[j] for j in range(len(b)) for k in range(j)]))
+        return np.exp(np.concatenate(out))
+
+    def _reference_scales(self) -> np.ndarray:
+        """Fixed scales of the inputs that make the off-diagonal entries L_jk of the Cholesky factors
+        dimensionless (an input's entries are in its own unit): the rms values of the first pass of :meth:`initial_sigma`, made once per
+        case and shared with its other speeds, so that the unknowns mean the same along a branch."""
+        ref = self._shared.get("reference_scales")
+        return np.ones(self.n_sigma) if ref is None else ref
 
     # --- gains ----------------------------------------------------------------------------------------------------
     def _element_gain(self, e, C, estimate=False):
         idx = e["z"]
-        S = _realisable(C[np.ix_(idx, idx)])
+        S = C[np.ix_(idx, idx)]                       # positive semidefinite by construction (a Cholesky product)
         s_dy = float(np.sqrt(S[0, 0]))
         tail = float(special.erfc(self.table_reach / (np.sqrt(2.0) * s_dy))) if s_dy > 0 else 0.0
         if tail > TABLE_TAIL:
             raise OutOfTableError(f"{self.z_names[idx[0]]}: rms {s_dy:.3g} in puts {tail:.2g} of its Gaussian "
                                   f"beyond the geometry table (+-{self.table_reach:g} in)", s_dy, 0.0,
                                   self.table_reach)
-        return gaussian_expectation(self._element_values(e), np.zeros(len(idx)), S, e["order"], method="stein",
+        values, jacobian = self._element_values(e)
+        return gaussian_expectation(values, np.zeros(len(idx)), S, e["order"], method="stein",
                                     exact_inputs=e["exact"], exact_degree=e["degree"], estimate=estimate,
-                                    table_input=0, table_knots=self.knots)
+                                    table_input=0, table_knots=self.knots,
+                                    jacobian=jacobian if len(e["exact"]) < len(idx) - 1 else None)
 
     def _element_values(self, e):
-        """The element's outputs on a batch of input rows, by its generated function mapped over the batch (the
-        mapped Functions made once per batch size)."""
+        """The element's outputs (and Jacobian in its inputs, the table held fixed) on a batch of input rows: its
+        coefficients at the rows' excursions (on the table's knots: from a table of them made once per speed),
+        then its generated function mapped over the batch (the mapped Functions made once per batch size)."""
         maps = e.setdefault("maps", {})
-        p, V = self.p, self.V
+
+        def mapped(key, f, r, groups):
+            """``f`` over ``groups`` groups of ``r`` nodes that share their coefficients (a knot of the table):
+            the coefficients are passed once per group (CasADi's conversion of a large numpy array costs more
+            than the evaluation)."""
+            g = maps.get((key, r, groups))
+            if g is None:
+                import casadi as ca
+                # MX: the inner map stays a loop over calls of f (SX would inline r copies of it)
+                z, c = (ca.MX.sym(f.name_in(k), f.size1_in(k), r if k == 0 else 1) for k in range(2))
+                inner = ca.Function(f"{f.name()}_group", [z, c], [f.map(r)(z, c)])
+                g = inner.map(groups)
+                if f.n_instructions() * r * groups > _COMPILE_ABOVE:
+                    # a large element on many nodes: compiled to C, about 5 times faster than CasADi's virtual
+                    # machine (cached in the user cache; interpreted without a compiler)
+                    from railgen.models import compile_function
+                    g = compile_function(g, f"{self.model.name}-{self.model.manifest['key'][:16]}-{e['name']}"
+                                            f"-{key}-{r}x{groups}")
+                maps[(key, r, groups)] = g
+            return g
+
+        def call(key, f, Z):
+            n = Z.shape[0]
+            k = self._nearest_knots(Z[:, 0])
+            if k is not None:
+                change = np.flatnonzero(k[1:] != k[:-1])
+                r = int(change[0]) + 1 if len(change) else n
+                if n % r == 0 and np.all(k.reshape(-1, r) == k[::r, None]):
+                    C = self._coefficient_table(e)[k[::r]]
+                    return np.asarray(mapped(key, f, r, n // r)(Z.T, C.T))
+            return np.asarray(mapped(key, f, 1, n)(Z.T, self._coefficients_at(e, Z[:, 0]).T))
 
         def values(Z):
-            n = Z.shape[0]
-            f = maps.get(n)
+            return call("values", e["function"], Z).T
+
+        def jacobian(Z):
+            f = maps.get(("jacobian_function",))
             if f is None:
-                f = maps[n] = e["function"].map(n)
-            return np.asarray(f(Z.T, self.geometry_at(Z[:, 0]).T, p, V)).T
-        return values
+                import casadi as ca
+                el = e["function"]
+                z, c = (ca.SX.sym(el.name_in(k), el.sparsity_in(k)) for k in range(2))
+                f = maps[("jacobian_function",)] = ca.Function("element_jacobian", [z, c],
+                                                               [ca.jacobian(el(z, c), z)])
+            n = Z.shape[0]
+            J = call("jacobian", f, Z)                                             # (m, n d), node-major blocks
+            return J.reshape(e["function"].numel_out(0), n, Z.shape[1]).transpose(1, 0, 2)
+        return values, jacobian
+
+    def _coefficient_table(self, e) -> np.ndarray:
+        """The element's coefficients on every knot of the table (rows), made once per speed."""
+        tables = self.__dict__.setdefault("_coefficient_tables", {})
+        table = tables.get(e["name"])
+        if table is None:
+            g = self.geometry_at(self.knots)
+            table = tables[e["name"]] = np.asarray(e["coefficients"].map(len(self.knots))(g.T, self.p, self.V)).T
+        return table
+
+    def _coefficients_at(self, e, dy) -> np.ndarray:
+        """The element's coefficients (its geometric functions of the excursion, parameters and speed) at
+        excursions ``dy``: rows of :meth:`_coefficient_table` where they lie on knots, else evaluated there."""
+        k = self._nearest_knots(dy)
+        if k is not None:
+            return self._coefficient_table(e)[k]
+        f = e["coefficients"]
+        return np.asarray(f.map(len(dy))(self.geometry_at(dy).T, self.p, self.V)).T
+
+    def _nearest_knots(self, dy):
+        """Indices of the knots that ``dy`` lies on (None unless every value is on one)."""
+        dy = np.asarray(dy, dtype=float)
+        k = np.clip(np.searchsorted(self.knots, dy), 1, len(self.knots) - 1)
+        k = np.where(np.abs(self.knots[k - 1] - dy) < np.abs(self.knots[k] - dy), k - 1, k)
+        return k if np.all(np.abs(self.knots[k] - dy) <= 1e-9 * max(1.0, self.table_reach)) else None
 
     def geometry_at(self, dy) -> np.ndarray:
         """The geometry (r_L, r_R, delta_L, delta_R, phi, d phi / d dy) at excursions ``dy``, by the generated
@@ -225,9 +335,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             f = self.model.function("geometry_at")
             at_knots = self._at_knots = np.asarray(f.map(len(self.knots))(self.knots[None, :],
                                                                           self.geometry)).T
-        k = np.clip(np.searchsorted(self.knots, dy), 1, len(self.knots) - 1)
-        k = np.where(np.abs(self.knots[k - 1] - dy) < np.abs(self.knots[k] - dy), k - 1, k)     # the nearest knot
-        if np.all(np.abs(self.knots[k] - dy) <= 1e-9 * max(1.0, self.table_reach)):
+        k = self._nearest_knots(dy)
+        if k is not None:
             return at_knots[k]
         f = self.model.function("geometry_at")
         return np.asarray(f.map(len(dy))(dy[None, :], self.geometry)).T
@@ -307,16 +416,31 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         return np.sqrt(np.diag(self.covariance_of(gains)))
 
     def log_jacobian(self, x, side: int = 0):
-        """F(x) = log S(exp x) - x and its Jacobian by forward differences (the gains are quadratures of tables)."""
+        """F(x) = log S(exp x) - x and its Jacobian: by forward differences (the gains are quadratures of tables),
+        updated between fresh ones by Broyden's rank-one formula while the residual falls by half a step (a fresh
+        one every fourth call, on a stall, and for the one-sided Jacobians ``side`` of the solver's fallback)."""
         x = np.asarray(x, dtype=float)
         F0 = np.log(self.computed_sigma(np.exp(x))) - x
+        last = self.__dict__.get("_broyden")
+        if side == 0 and last is not None:
+            x1, F1, J1, age = last
+            dx = x - x1
+            if age < 3 and np.max(np.abs(F0)) < 0.5 * np.max(np.abs(F1)) and dx @ dx > 0:
+                J = J1 + np.outer(F0 - F1 - J1 @ dx, dx) / (dx @ dx)
+                self._broyden = (x, F0, J, age + 1)
+                return F0, J
+        J = self._difference_jacobian(x, F0, side)
+        self._broyden = (x, F0, J, 0)
+        return F0, J
+
+    def _difference_jacobian(self, x, F0, side):
         J = np.empty((len(x), len(x)))
         for k in range(len(x)):
             h = 1e-6 * (1.0 if side >= 0 else -1.0)
             xp = x.copy()
             xp[k] += h
             J[:, k] = (np.log(self.computed_sigma(np.exp(xp))) - xp - F0) / h
-        return F0, J
+        return J
 
     def initial_sigma(self) -> np.ndarray:
         """A start: 0.1 in of excursion and the suspension elements' own scales (as the thesis's SL; 0.1 in for a
@@ -334,11 +458,14 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                                              "hardening_spring": lambda: 0.5 * pr["linear_range"],
                                              "coulomb": lambda: 10.0 * self.sigma_low}[info["kind"]]()
         reported = set(self.model.nonlinearity_inputs)
-        s = np.concatenate([s0, np.ones(len(self.pairs))])
-        C = self.covariance_of(self.gains(s))
-        s_new = self.unknowns(C)
-        keep = [k for k, z in enumerate(self.z_names) if z in reported]
-        s_new[keep] = s0[keep]
+        C = self.covariance_of(self.gains(self.unknowns(np.diag(s0 ** 2))))     # no ratios: no scales needed
+        self._shared.setdefault("reference_scales", np.sqrt(np.diag(C)))
+        # the nonlinearity inputs back at their own scales, the correlations kept
+        scale = np.ones(self.n_sigma)
+        for k, z in enumerate(self.z_names):
+            if z in reported:
+                scale[k] = s0[k] / np.sqrt(C[k, k])
+        s_new = self.unknowns(C * scale[:, None] * scale[None, :])
         self._check_means(s_new)
         self._shared[("initial", self.V)] = s_new
         return s_new.copy()
@@ -347,6 +474,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         super()._set_speed(speed_mph)
         self.__dict__.pop("_gain_cache", None)
         self.__dict__.pop("_element_cache", None)
+        self.__dict__.pop("_broyden", None)
+        self.__dict__.pop("_coefficient_tables", None)
 
     def case(self) -> dict:
         return {"model": self.model.name, "route": "elements", "gains": self.gain_tables,
@@ -370,17 +499,3 @@ class ElementStatisticalLinearization(StatisticalLinearization):
 
     def _solution_residual(self, sigma, var_z) -> float:
         return float(np.max(np.abs(np.log(self.computed_sigma(sigma)) - np.log(sigma))))
-
-
-def _realisable(S: np.ndarray) -> np.ndarray:
-    """The element's covariance as a covariance: an iterate of the solver whose correlations are not jointly
-    realisable (the unknowns move each correlation on its own, so an extrapolating step can make the matrix
-    indefinite) is replaced by the nearest positive semidefinite matrix with the same variances.  At a solution
-    the covariance comes from the spectral integral and is positive semidefinite already, so this never changes
-    a reported result."""
-    w, V = np.linalg.eigh(S)
-    if w.min() >= -1e-12 * max(w.max(), 1e-300):
-        return S
-    P = (V * np.clip(w, 0.0, None)) @ V.T
-    d = np.sqrt(np.diag(S) / np.maximum(np.diag(P), 1e-300))
-    return P * d[:, None] * d[None, :]

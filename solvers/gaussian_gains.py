@@ -307,16 +307,36 @@ def _hermite_1d(n: int) -> tuple[np.ndarray, np.ndarray]:
     return x, w / w.sum()
 
 
+@functools.lru_cache(maxsize=16)
+def _degree3_rule(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stroud's fully symmetric rule for N(0, I_k): the 2k points +-sqrt(k) e_i, weights 1/(2k); exact for every
+    polynomial of total degree <= 3 (with 2k points instead of the 2^k of a tensor of two-point rules)."""
+    x = np.vstack([np.sqrt(k) * np.eye(k), -np.sqrt(k) * np.eye(k)])
+    return x, np.full(2 * k, 1.0 / (2 * k))
+
+
 def _mixed_rule(n: int, m: int, k: int, d: int, first=None) -> tuple[np.ndarray, np.ndarray]:
     """Tensor rule: ``n`` points in each of the first ``k`` dimensions, ``m`` in the other ``d - k``; with
-    ``first`` (nodes, weights) the first dimension takes that rule instead (a table's knots)."""
-    axes = [_hermite_1d(n)] * k + [_hermite_1d(m)] * (d - k)
+    ``first`` (nodes, weights) the first dimension takes that rule instead (a table's knots).  With ``m = 2``
+    (exact to degree 3) and two or more such dimensions they take :func:`_degree3_rule` together."""
+    axes = [_hermite_1d(n)] * k
     if first is not None:
         axes[0] = first
     grids = np.meshgrid(*[a[0] for a in axes], indexing="ij")
     nodes = np.stack([g.ravel() for g in grids], axis=1)
     weights = functools.reduce(np.multiply.outer, [a[1] for a in axes]).ravel()
+    r = d - k
+    if r:
+        xe, we = _degree3_rule(r) if m == 2 and r >= 2 else _tensor(m, r)
+        nodes = np.hstack([np.repeat(nodes, len(we), axis=0), np.tile(xe, (len(weights), 1))])
+        weights = np.outer(weights, we).ravel()
     return nodes, weights
+
+
+def _tensor(m: int, r: int) -> tuple[np.ndarray, np.ndarray]:
+    x, w = _hermite_1d(m)
+    grids = np.meshgrid(*([x] * r), indexing="ij")
+    return np.stack([g.ravel() for g in grids], axis=1), functools.reduce(np.multiply.outer, [w] * r).ravel()
 
 
 def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: str = "jacobian",
@@ -372,8 +392,9 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
         variables of ``Delta_3(y) psi``).  The square root of ``cov`` is then taken block-triangular, the other
         inputs first (:func:`_block_root`), so that these inputs reach the element through nodes of their own, and
         those get the fixed order ``(exact_degree + 3) // 2``, which integrates them exactly (for the Jacobian and
-        Stein forms alike); only the other inputs get ``order`` and its raised orders.  This is what makes an
-        element of five inputs nonlinear in one of them cost ``order * 2**4`` nodes instead of ``order**5``.
+        Stein forms alike; for degree <= 2 and two or more such inputs, Stroud's degree-3 rule of 2k points);
+        only the other inputs get ``order`` and its raised orders.  This is what makes an element of five inputs
+        nonlinear in one of them cost ``order * 8`` nodes instead of ``order**5``.
     exact_degree : int, optional
         The total degree in ``exact_inputs`` (default 1).
     estimate : bool, optional
@@ -389,6 +410,11 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
         form ``K = Cov(f, x) Cov(x)^-1 L^-1`` with the rule's own moments (4.17's ratio, so the table's
         truncation cancels), and the error estimate takes the larger of the difference to every second knot
         (divided by 3, the trapezoid's h^2) and to the next Gauss-Hermite order.  Needs ``method="stein"``.
+        With a ``jacobian`` too (it may hold the table fixed: its column of the table's input is not used), the
+        gain is Stein's along the table's node and the Jacobian form along the others, ``K = E[dh/dx] L^-1``:
+        Stein's form amplifies its quadrature error by the inverse of the conditional deviations, which are
+        small for strongly correlated inputs (a wheelset's yaw and lateral velocity), while the Jacobian form
+        scales with them.
 
     Returns
     -------
@@ -496,7 +522,8 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
         else:
             F = element.values(Z) if element is not None else func(Z)
             F = _as_values(F, N)
-            J = _as_jacobians(jacobian(Z), N, F.shape[1], d) if method == "jacobian" else None
+            J = _as_jacobians(jacobian(Z), N, F.shape[1], d) if method == "jacobian" or (
+                table is not None and jacobian is not None) else None
         if not np.all(np.isfinite(F)) or (J is not None and not np.all(np.isfinite(J))):
             bad = int(np.sum(~np.isfinite(F).all(axis=1))) if J is None else \
                 int(np.sum(~(np.isfinite(F).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))))
@@ -505,6 +532,14 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
         Ef = w @ F
         if method == "jacobian":
             K = np.einsum("n,nij->ij", w, J)
+        elif table is not None and J is not None:
+            # Stein along the table's node, the Jacobian form along the others (K = E[dh/dx] L^-1, and dh/dx_k =
+            # dh/dz L[:, k] never differentiates the table for k > 0: the table's input has no part in them)
+            x0 = x[:, 0] - w @ x[:, 0]
+            Kx = np.empty((F.shape[1], d))
+            Kx[:, 0] = ((F - Ef).T * w) @ x0 / (w @ (x0 * x0))
+            Kx[:, 1:] = np.einsum("n,nij->ij", w, J) @ L[:, 1:]
+            K = Kx @ L_pinv
         elif table is not None:
             xc = x - w @ x
             K = ((F - Ef).T * w) @ xc @ np.linalg.pinv((xc.T * w) @ xc) @ L_pinv

@@ -51,9 +51,9 @@ def test_element_form_linearized_at_rest_is_the_rhs_jacobian():
     g = np.zeros(len(sl.gain_names))
     look = m.function("geometry_at")
     for e in sl.elements:
-        f = e["function"]
+        f, coefficients = e["function"], e["coefficients"]
         z = ca.MX.sym("z", f.numel_in(0))
-        jf = ca.Function("j", [z], [ca.jacobian(f(z, look(z[0], HEUMANN), p, V), z)])
+        jf = ca.Function("j", [z], [ca.jacobian(f(z, coefficients(look(z[0], HEUMANN), p, V)), z)])
         g[e["gains"]] = np.array(jf(np.zeros(f.numel_in(0))))
     # the suspension elements' gains: their slopes at rest (inside the dead band, the hardening spring's k1);
     # the Coulomb element has none, so the comparison leaves out its rows by giving it a zero gain on both sides

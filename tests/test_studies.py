@@ -151,7 +151,7 @@ def test_sl_vs_simulation_rows():
 def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
     st = S.levels_study("linear:0.05,0.6,0.012", ("thesis", "small_angle"), ("linear_kalker",), 40.0,
                         speeds_mph=[2.0, 6.0, 10.0, 14.0], duration_s=6.0, out=tmp_path, workers=1,
-                        hunting_speeds_mph=[20.0, 60.0, 100.0])
+                        hunting_speeds_mph=[20.0, 60.0, 100.0], sl_speeds_mph=[30.0, 60.0, 90.0])
     small = load_model("sdp40_half_small_angle", folder=tmp_path)
     g = linear_geometry_table(small, 0.05, 0.6, 0.012)
     from railgen.solvers.hunting import hunting_speed
@@ -163,6 +163,11 @@ def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
     assert row["rms"] == pytest.approx(trace_statistics(sim.z["excursion_1"][start:]).rms, rel=1e-9)
     s = next(x for x in st.summary if x["level"] == "small_angle")
     assert s["terms_not_in_thesis"] > 0
+    # the SL of every level, by the element route on the same geometry, next to the simulation's rms
+    direct = statlin(small, speed_mph=40.0, geometry=g, route="elements")
+    assert s["sl_status"] == "stable" and row["sl_rms"] == pytest.approx(direct.rms["excursion_1"], rel=1e-9)
+    assert s["sl_rms_excursion_1"] == row["sl_rms"]
+    assert "sl_critical_speed_mph" in s
     crit = s["linear_critical_speed_mph"]
     assert crit is not None and 2.0 < crit < 14.0
     jac = small.rhs_jacobian()
@@ -255,7 +260,7 @@ def test_every_study_runs_from_the_cli(study, tmp_path):
 def test_levels_study_from_the_cli(tmp_path):
     r = _railgen("study", "levels", "--levels", "thesis,small_angle", "--creep-laws", "linear_kalker",
                  "--duration", "6", "--speeds-mph", "2:14:4", "--models-dir", str(tmp_path), "--workers", "1",
-                 "--json")
+                 "--no-sl", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert [s["level"] for s in d["summary"]] == ["thesis", "small_angle"]

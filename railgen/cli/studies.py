@@ -62,7 +62,8 @@ def _run_study(args):
         return S.levels_study(geometry_spec=args.geometry or "linear:0.05,0.6,0.012", description=description,
                               levels=tuple(args.levels.split(",")), creep_laws=tuple(args.creep_laws.split(",")),
                               speed_mph=args.speed_mph or 40.0, speeds_mph=speeds, track_class=args.track_class,
-                              duration_s=args.duration or 30.0, seed=args.seed, out=args.models_dir, **par)
+                              duration_s=args.duration or 30.0, seed=args.seed, out=args.models_dir,
+                              sl=not args.no_sl, **par)
     model = model_for(args.vehicle, getattr(args, "carbody", None))
     pdf = args.pdf
     # the SL studies: the Appendix D tables (--gains), or the describing functions of a geometry (--geometry)
@@ -237,7 +238,8 @@ def add_parsers(sub) -> None:
     s.add_argument("--floor", type=float, default=1e-4, help="hunting ramp: amplitudes below it are rest [in]")
     s.add_argument("--tolerance", type=float, default=0.005,
                    help="hunting ramp: trend per cycle below -tolerance is a decay (default 0.005)")
-    s.add_argument("--levels", default="general,linear_creep,thesis,small_angle")
+    s.add_argument("--levels", default="general,linear_creep,thesis,small_angle,linear_profile,conical")
+    s.add_argument("--no-sl", action="store_true", help="levels: simulations only (no SL per level)")
     s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
     s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")
     s.add_argument("--grid", default="thesis", choices=("thesis", "dense"),
