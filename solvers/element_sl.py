@@ -97,12 +97,9 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                              "functions: give a geometry table (geometry=..., --geometry heumann, conical:0.1, ...)")
         if scheme not in SCHEMES:
             raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: {', '.join(SCHEMES)}")
-        geometry = np.asarray(geometry, dtype=float)
+        from .simulate import _checked_geometry
+        geometry = _checked_geometry(model, geometry)
         grid_x = model.geometry_grid()
-        if geometry.shape != (len(grid_x), len(model.manifest["geometry_columns"])):
-            raise ValueError(f"geometry must be a table of shape ({len(grid_x)}, "
-                             f"{len(model.manifest['geometry_columns'])}) on the model's excursion grid, got "
-                             f"{geometry.shape}")
         self.model, self.pdf, self.density, self.blend_speeds_mph = model, "gaussian", None, (40.0, 60.0)
         self.geometry = geometry
         self.table_reach = float(min(-grid_x[0], grid_x[-1]))
