@@ -204,7 +204,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
     def unknowns(self, C) -> np.ndarray:
         """The solver's positive unknowns of a covariance matrix of the inputs: per block (an element's inputs,
         or one other input) the Cholesky factor L as exp([log L_kk; L_jk / ref_j]), ref the fixed reference
-        scales (:meth:`_reference_scales`; |L_jk| <= sigma_j, so these stay of order one).  The conditional deviations
+        scales (:meth:`_reference_scales`; ``abs(L_jk) <= sigma_j``, so these stay of order one).  The conditional deviations
         stay well scaled where two inputs are almost fully correlated (a wheelset's lateral velocity and the
         alignment's rate at low speed), where a correlation coefficient would sit at 1 - 1e-6."""
         out = []
