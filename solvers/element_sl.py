@@ -163,7 +163,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         self.pairs = sorted(set((min(a, b), max(a, b)) for a, b in pairs))
         self.n_sigma = len(self.z_names)
         # the unknowns: per element, the Cholesky factor of its inputs' covariance (log of the conditional
-        # deviations, then the ratios L_jk / L_kk), and the rms of every other input
+        # deviations, then the entries L_jk / ref_j), and the rms of every other input
         in_element = {int(i) for e in self.elements for i in e["z"]}
         self.blocks = [np.asarray(e["z"]) for e in self.elements] + \
             [np.array([k]) for k in range(self.n_sigma) if k not in in_element]
