@@ -116,6 +116,16 @@ class GeneratedModel:
             self._functions[name] = _casadi().Function.load(str(self.folder / entry["file"]))
         return self._functions[name]
 
+    def description_raw(self) -> dict:
+        """The vehicle description the model was generated from (its TOML as a dict): the package's for a built-in
+        vehicle, else the copy the model folder carries (``description.json``)."""
+        if self.manifest.get("builtin"):
+            return builtin_description_raw(self.manifest["vehicle"])
+        copy = Path(self.folder) / DESCRIPTION_FILE
+        if not copy.exists():
+            raise ModelError(f"model {self.name} carries no {DESCRIPTION_FILE}; regenerate it with railgen generate")
+        return json.loads(copy.read_text())
+
     @property
     def rhs(self):
         """``rhs(x, u, p, V, geometry) -> xdot``."""

@@ -41,3 +41,108 @@ def test_bad_speeds_are_clear_errors(argv, needle, capsys):
         main(argv)
     assert stop.value.code == 2
     assert needle in capsys.readouterr().err
+
+
+# --- --units si|us: every printed and JSON number in one system, each carrying its unit ---------------------------
+def _leaves(obj, path=""):
+    """(path, value) of every number of a record; lists of numbers as one leaf, lists of records with "[]"."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            if k != "units":
+                yield from _leaves(v, f"{path}.{k}" if path else k)
+    elif isinstance(obj, list) and any(isinstance(v, dict) for v in obj):
+        for v in obj:
+            yield from _leaves(v, path + "[]")
+    elif isinstance(obj, list):
+        if any(isinstance(v, (int, float)) and not isinstance(v, bool) for v in obj):
+            yield path, obj
+    elif isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        yield path, obj
+
+
+def _registry():
+    """pint with the thesis's g (386.4 in/s^2, the Appendix C listing), defined here, independently of railgen."""
+    import pint
+    ureg = pint.UnitRegistry()
+    ureg.define("g_thesis = 386.4 * inch / second ** 2")
+    return ureg
+
+
+# the numbers of a statlin record that are dimensionless: counts, ratios, residuals, the geometry gains of
+# (4.42)-(4.46) (lambda, k_phi, k_g, k_Delta1, k_Delta2: the excursion over the half gauge times a number), the
+# share of the input variance outside the band, and mode-shape ratios of coordinates of one unit
+_DIMENSIONLESS = ("inputs.track_class", "iterations", "residual", "quadrature_error", "input_variance_outside_band",
+                  "least_damped.damping_ratio", "branch.points", "gains.lambda_", "gains.k_phi_", "gains.k_g_",
+                  "gains.k_Delta1_", "gains.k_Delta2_", "least_damped.mode_shape.")
+
+
+def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
+    """``--units si`` JSON of statlin equals the ``us`` JSON with every number converted by pint from the unit the
+    ``us`` record gives it to the unit the ``si`` record gives it; everything else is identical; every number is
+    either given a unit or is one of the dimensionless kinds above; the units are the expected SI ones."""
+    us = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "us"])
+    si = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "si"])
+    assert us["units_system"] == "us" and si["units_system"] == "si"
+    ureg = _registry()
+    si_leaves = dict(_leaves(si))
+    rename = {"speed_mph": "speed_km_h", "start_mph": "start_km_h", "folds_mph": "folds_km_h",
+              "acceleration_rms_g": "acceleration_rms_m_s2"}
+    converted = 0
+    for path, value in _leaves(us):
+        si_path = ".".join(rename.get(k, k) for k in path.split("."))
+        assert si_path in si_leaves, path
+        got = si_leaves[si_path]
+        if path not in us["units"]:
+            assert path.startswith(_DIMENSIONLESS), f"{path} has no unit and is not dimensionless"
+            if not path.startswith("least_damped.mode_shape."):
+                assert got == value, path
+            continue
+        f = ureg.Quantity(1.0, us["units"][path]).to(si["units"][si_path]).magnitude
+        expect = np.asarray(value, dtype=float) * f
+        assert np.asarray(got, dtype=float) == pytest.approx(expect, rel=1e-12, abs=0), path
+        converted += 1
+    assert converted > 40
+    for k in ("inputs.model", "status", "message", "inputs.track", "inputs.pdf"):
+        a, b = us, si
+        for part in k.split("."):
+            a, b = a[part], b[part]
+        assert a == b
+    # the SI units themselves
+    assert si["units"]["inputs.speed_km_h"] == "km/h" and si["inputs"]["speed_km_h"] == pytest.approx(96.56064)
+    assert si["units"]["rms.excursion_1"] == "m" and si["units"]["rms.yaw_stroke_1"] == "rad"
+    assert si["units"]["rms.bolster_yaw_rate_1"] == "rad/s"
+    assert si["units"]["acceleration_rms_m_s2.truck_1"] == "m/s**2"
+    assert si["rms"]["excursion_1"] == pytest.approx(us["rms"]["excursion_1"] * 0.0254, rel=1e-14)
+    assert si["acceleration_rms_m_s2"]["carbody"] == pytest.approx(us["acceleration_rms_g"]["carbody"] * 386.4 *
+                                                                  0.0254, rel=1e-14)
+    assert si["gains"]["k_lateral_stroke_1"] == pytest.approx(us["gains"]["k_lateral_stroke_1"] * 4.4482216152605 /
+                                                              0.0254, rel=1e-12)
+    assert ureg.Unit(si["units"]["gains.k_yaw_stroke_1"]) == ureg.Unit("N*m/rad")
+
+
+def test_units_default_to_the_descriptions_own_system(capsys):
+    """The SDP40's description is in lbf and in: ``us``; the coach's in m, N, kg: ``si``.  Printed text follows."""
+    sdp = _json(capsys, ["statlin", "--speed-mph", "40", "--json"])
+    assert sdp["units_system"] == "us" and "speed_mph" in sdp["inputs"]
+    assert main(["statlin", "--vehicle", "coach", "--carbody", "full", "--speed", "160km/h", "--geometry", "conical:0.15"]) == 0
+    text = capsys.readouterr().out
+    assert "160 km/h" in text and " m\n" in text and " in\n" not in text
+    assert main(["statlin", "--vehicle", "coach", "--carbody", "full", "--speed", "160km/h", "--geometry", "conical:0.15",
+                 "--units", "us"]) == 0
+    text = capsys.readouterr().out
+    assert "99.4194 mph" in text and " in\n" in text
+
+
+def test_stability_sweep_in_si(capsys):
+    """The sweep's speeds and critical speed in km/h: the us numbers times 1.609344 (exact)."""
+    us = _json(capsys, ["stability", "--speeds-mph", "50:70:10", "--json", "--units", "us"])
+    si = _json(capsys, ["stability", "--speeds-mph", "50:70:10", "--json", "--units", "si"])
+    assert si["critical_speed_km_h"] == pytest.approx(us["critical_speed_mph"] * 1.609344, rel=1e-14)
+    assert si["speeds_km_h"] == pytest.approx([v * 1.609344 for v in us["speeds_mph"]], rel=1e-14)
+    assert si["units"]["critical.speed_km_h"] == "km/h"
+    assert si["modes"]["kinematic_truck_1"]["real"] == us["modes"]["kinematic_truck_1"]["real"]
+    assert si["units"]["modes.kinematic_truck_1.real"] == "1/s"
+    assert si["branch"]["rms"]["lateral_stroke_1"] == pytest.approx(
+        [v * 0.0254 for v in us["branch"]["rms"]["lateral_stroke_1"]], rel=1e-14)
+    assert main(["stability", "--speeds-mph", "50:70:10", "--units", "si"]) == 0
+    assert "critical speed: 106.02 km/h" in capsys.readouterr().out

@@ -10,7 +10,8 @@ import argparse
 import sys
 
 from .analysis import _cmd_simulate, _cmd_stability, _cmd_statlin
-from .common import CLIError, DeprecatedOption, add_case_options, add_speed_options, add_speeds_options
+from .common import (CLIError, DeprecatedOption, add_case_options, add_speed_options, add_speeds_options,
+                     add_units_option)
 from .derive import _cmd_equations, _cmd_generate, _cmd_levels, _cmd_models
 from .tools import _cmd_bench, _cmd_verify
 
@@ -61,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "out_of_table), rms of every nonlinearity input, accelerations, least damped mode.  Exit 1 "
                         "unless the status is stable (a stationary response).")
     add_case_options(st, speed=True)
+    add_units_option(st)
     st.set_defaults(func=_cmd_statlin)
 
     sb = sub.add_parser("stability", help="the SL branch in speed, its tracked modes and the critical speed",
@@ -68,6 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "tracks the modes by their shapes and locates the critical speed where a tracked mode crosses "
                         "zero, or where the stable branch ends in a fold.")
     add_case_options(sb, speed=False)
+    add_units_option(sb)
     add_speeds_options(sb, "30:130:5")
     sb.set_defaults(func=_cmd_stability)
 
@@ -92,6 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     si.add_argument("--save", help="folder for traces.npz, spectra.json, summary.json")
     si.add_argument("--plot", help="folder for the PSD (90 % band) and PDF figures (PNG and SVG)")
     si.add_argument("--json", action="store_true")
+    add_units_option(si)
     si.set_defaults(func=_cmd_simulate)
 
     ve = sub.add_parser("verify", help="built-in validation cases of the SL solver (Duffing, clearance spring)")

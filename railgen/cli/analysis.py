@@ -4,13 +4,15 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import CLIError, json_safe, model_for, run_case, sl_options, speed_range, track_of
+from ..units import rename_path
+from .common import (CLIError, model_for, quantity, record_in_units, run_case, sl_options, speed_range,
+                     track_of)
 
 
 def _cmd_statlin(args: argparse.Namespace) -> int:
     from ..solvers.statlin import SLStatus, statlin
 
-    model, res, _ = run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, start_mph=args.start_mph,
+    model, res, rec = run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, start_mph=args.start_mph,
                                                       **sl_options(args, m)))
     if args.plot and res.converged:
         from ..plots import plot_acceleration_psd, plot_psd_comparison
@@ -22,24 +24,31 @@ def _cmd_statlin(args: argparse.Namespace) -> int:
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
-        print(f"{model.name}: {args.geometry or args.gains}, {args.pdf}, {res.inputs.get('track')}, {args.speed_mph} mph: "
-              f"{res.status}: {res.message} ({res.iterations} iterations, residual {res.residual:.2g})")
-        if res.branch:
-            b = res.branch
-            folds = ", ".join(f"{v:.2f}" for v in b["folds_mph"]) or "none"
-            print(f"  reached along the branch from {b['start_mph']:g} mph ({b['points']} points; folds at {folds} "
-                  "mph)")
-        biased = any(v != 0.0 for v in res.means.values())
-        for k, v in res.rms.items():
-            print(f"  rms {k:22s} {v:.5g}" + (f"   mean {res.means[k]:.5g}" if biased else ""))
-        if biased:
-            print("  (an asymmetric geometry: the rms is of the fluctuation about the mean)")
-        for k, v in res.acceleration_rms_g.items():
-            print(f"  lateral acceleration rms {k:10s} {v:.4g} g")
-        if res.least_damped:
-            ld = res.least_damped
-            print(f"  least damped mode: {ld['frequency_hz']:.3f} Hz, damping ratio {ld['damping_ratio']:.4f}")
+        _print_statlin(model, res, rec, args)
     return 0 if res.status == SLStatus.STABLE else 1
+
+
+def _print_statlin(model, res, rec: dict, args) -> None:
+    """The text form of an SL result, in the record's units."""
+    print(f"{model.name}: {args.geometry or args.gains}, {args.pdf}, {res.inputs.get('track')}, "
+          f"{quantity(rec, 'inputs.speed_mph', 'g')}: {res.status}: {res.message} ({res.iterations} iterations, "
+          f"residual {res.residual:.2g})")
+    if res.branch:
+        b = rec["branch"]
+        folds = ", ".join(f"{v:.2f}" for v in b[rename_path("folds_mph", rec["units_system"])]) or "none"
+        print(f"  reached along the branch from {quantity(rec, 'branch.start_mph', 'g')} ({b['points']} points; "
+              f"folds at {folds})")
+    biased = any(v != 0.0 for v in res.means.values())
+    for k in res.rms:
+        print(f"  rms {k:22s} {quantity(rec, f'rms.{k}')}" + (f"   mean {quantity(rec, f'means.{k}')}" if biased
+                                                              else ""))
+    if biased:
+        print("  (an asymmetric geometry: the rms is of the fluctuation about the mean)")
+    for k in res.acceleration_rms_g:
+        print(f"  lateral acceleration rms {k:10s} {quantity(rec, f'acceleration_rms_g.{k}', '.4g')}")
+    if res.least_damped:
+        ld = res.least_damped
+        print(f"  least damped mode: {ld['frequency_hz']:.3f} Hz, damping ratio {ld['damping_ratio']:.4f}")
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
@@ -51,12 +60,13 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         sw = stability_sweep(model, speeds, start_mph=args.start_mph, **sl_options(args, model))
     except ValueError as exc:
         raise CLIError(str(exc)) from None
+    out = sw.to_dict()
+    out["inputs"]["vehicle"] = args.vehicle
+    if getattr(args, "geometry", None):
+        out["inputs"]["geometry"] = args.geometry
+    out = record_in_units(args, model, out)
     if args.json:
-        out = sw.to_dict()
-        out["inputs"]["vehicle"] = args.vehicle
-        if getattr(args, "geometry", None):
-            out["inputs"]["geometry"] = args.geometry
-        print(json.dumps(json_safe(out), indent=2))
+        print(json.dumps(out, indent=2))
     if args.plot:
         from ..plots import plot_mode_shape, plot_root_locus, save_figure, plot_sl_branch, plot_tracked_modes
         from ..studies import sweep_curves
@@ -71,45 +81,48 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         if not args.json:
             print("wrote " + ", ".join(str(p) for p in written))
     if not args.json:
-        _print_sweep(model, sw)
+        _print_sweep(model, sw, out["units_system"])
     return 0
 
 
-def _print_sweep(model, sw):
-    """The text form of a stability sweep: per speed, the status and the tracked modes; the critical speed."""
+def _print_sweep(model, sw, system: str = "us"):
+    """The text form of a stability sweep: per speed, the status and the tracked modes; the critical speed; speeds
+    in mph (``us``) or km/h (``si``)."""
+    from ..units import speed_in
+    unit, V = speed_in(system)
     main = [k for k in sw.modes if k.startswith("kinematic")] + \
         [k for k in sw.modes if k.startswith("carbody") or (k.startswith("truck") and "lateral" in k)]
     print(f"{model.name}: {sw.inputs['profile']}, {sw.inputs['pdf']}, {sw.inputs['track']}, "
-          f"{sw.inputs['grid']} grid; branch from {sw.inputs['start_mph']:g} mph")
+          f"{sw.inputs['grid']} grid; branch from {V(sw.inputs['start_mph']):g} {unit}")
     head = "".join(f"  {k[:18]:>18s}" for k in main)
     print(f"  {'speed':>7s} {'status':13s} {'least damped mode':24s}{head}")
-    print(f"  {'[mph]':>7s} {'':13s} {'(Hz, damping ratio)':24s}" + "".join(f"  {'real [1/s] @ Hz':>18s}" for _ in main))
+    print(f"  {'[' + unit + ']':>7s} {'':13s} {'(Hz, damping ratio)':24s}" + "".join(f"  {'real [1/s] @ Hz':>18s}" for _ in main))
     for k, (v, st, ld) in enumerate(zip(sw.speeds_mph, sw.status, sw.least_damped)):
         if ld["frequency_hz"] is None:
-            print(f"  {v:7.1f} {st:13s}")
+            print(f"  {V(v):7.1f} {st:13s}")
             continue
         cells = "".join(f"  {sw.modes[m]['real'][k]:+8.3f} @ {sw.modes[m]['frequency_hz'][k]:5.2f}" for m in main)
         desc = f"{ld['mode']} {ld['frequency_hz']:.2f}, {ld['damping_ratio']:+.4f}"
-        print(f"  {v:7.1f} {st:13s} {desc:24s}{cells}")
+        print(f"  {V(v):7.1f} {st:13s} {desc:24s}{cells}")
     if sw.folds:
-        print("folds of the branch [mph]: " + ", ".join(f"{f['speed_mph']:.2f} ({f['turns']}, "
+        print(f"folds of the branch [{unit}]: " + ", ".join(f"{V(f['speed_mph']):.2f} ({f['turns']}, "
                                                       f"{'stable' if f['stable'] else 'unstable'})" for f in sw.folds))
     c = sw.critical
     if c is None:
         print("no critical speed in the range (the branch stays stable)")
     elif c["kind"] == "crossing":
-        print(f"critical speed: {c['speed_mph']:.2f} mph: the {c['mode']} mode crosses into instability at "
+        print(f"critical speed: {V(c['speed_mph']):.2f} {unit}: the {c['mode']} mode crosses into instability at "
               f"{c['frequency_hz']:.3f} Hz" + (f" (the branch folds before it at "
-                                               f"{', '.join(f'{v:.2f}' for v in c['folds_before_mph'])} mph)"
+                                               f"{', '.join(f'{V(v):.2f}' for v in c['folds_before_mph'])} {unit})"
                                                if c["folds_before_mph"] else ""))
     elif c["kind"] == "fold":
         j = c["jump_to"] or {}
-        print(f"critical speed: {c['speed_mph']:.2f} mph: the stable branch ends in a fold; the solution jumps to an "
+        print(f"critical speed: {V(c['speed_mph']):.2f} {unit}: the stable branch ends in a fold; the solution jumps to an "
               f"{j.get('status', 'unstable')} branch ({j.get('mode') or 'mode'} real part {j.get('real', float('nan')):+.3f} "
-              f"1/s)" + (f"; two stationary solutions coexist between {c['hysteresis_mph'][0]:.2f} and "
-                         f"{c['hysteresis_mph'][1]:.2f} mph (hysteresis)" if c.get("hysteresis_mph") else ""))
+              f"1/s)" + (f"; two stationary solutions coexist between {V(c['hysteresis_mph'][0]):.2f} and "
+                         f"{V(c['hysteresis_mph'][1]):.2f} {unit} (hysteresis)" if c.get("hysteresis_mph") else ""))
     else:
-        print(f"critical speed: {c['speed_mph']:.2f} mph ({c.get('note', c['kind'])})")
+        print(f"critical speed: {V(c['speed_mph']):.2f} {unit} ({c.get('note', c['kind'])})")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -150,7 +163,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             f, S, lo, hi = psd(v[start:], 1.0 / dt)
             spectra[k] = {"frequency_hz": f.tolist(), "psd": S.tolist(), "lower90": lo.tolist(), "upper90": hi.tolist()}
         (folder / "spectra.json").write_text(json.dumps(spectra))
-        (folder / "summary.json").write_text(json.dumps(json_safe(out), indent=2))
+        (folder / "summary.json").write_text(json.dumps(record_in_units(args, model, out), indent=2))
         out["saved"] = str(folder)
     if args.plot:
         from ..plots import plot_pdf_comparison, plot_psd_comparison
@@ -165,11 +178,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         written = plot_psd_comparison(psds, args.plot, "simulation_psd")
         written += plot_pdf_comparison(pdfs, args.plot, axle_clearance(model), "simulation_pdf")
         out["plots"] = [str(p) for p in written]
+    rec = record_in_units(args, model, out)
     if args.json:
-        print(json.dumps(json_safe(out), indent=2))
+        print(json.dumps(rec, indent=2))
     else:
-        print(f"{model.name}: {profile}, {sim.inputs['track']}, {args.speed_mph} mph, {args.duration} s, seed "
-              f"{args.seed}")
+        print(f"{model.name}: {profile}, {sim.inputs['track']}, {quantity(rec, 'inputs.speed_mph', 'g')}, "
+              f"{args.duration} s, seed {args.seed}")
         for k, s_ in stats_.items():
-            print(f"  {k:22s} rms {s_.rms:.5g}  90% [{s_.rms_ci[0]:.5g}, {s_.rms_ci[1]:.5g}]  peak {s_.peak:.4g}")
+            lo, hi = rec["rms_ci90"][k]
+            print(f"  {k:22s} rms {quantity(rec, f'rms.{k}')}  90% [{lo:.5g}, {hi:.5g}]  peak "
+                  f"{quantity(rec, f'peak.{k}', '.4g')}")
     return 0

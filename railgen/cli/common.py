@@ -5,7 +5,7 @@ import argparse
 import functools
 import json
 
-__all__ = ["CLIError", "DeprecatedOption", "json_safe", "model_for", "vehicle_choice", "speed_range", "sl_options", "run_case",
+__all__ = ["CLIError", "DeprecatedOption", "json_safe", "add_units_option", "record_in_units", "quantity", "model_for", "vehicle_choice", "speed_range", "sl_options", "run_case",
            "add_case_options"]
 
 
@@ -125,8 +125,36 @@ def track_of(args):
         raise CLIError(f"--track {spec!r}: {exc}") from None
 
 
+def add_units_option(p) -> None:
+    """``--units si|us``: the system of every printed and JSON number (default: the description's own)."""
+    p.add_argument("--units", choices=("si", "us"), help="the units of what is printed and of the JSON: si (m, N, "
+                   "rad, km/h, m/s^2) or us (in, lbf, rad, mph, g); default: the vehicle description's own (us for "
+                   "the SDP40, si for the coach)")
+
+
+def record_in_units(args, model, record: dict) -> dict:
+    """A result's record in the system of ``--units`` (default: the description's own), carrying its units
+    (:func:`railgen.units.in_units`)."""
+    from ..units import description_unit_system, in_units
+    system = getattr(args, "units", None) or description_unit_system(model.description_raw())
+    return in_units(json_safe(record), model, system)
+
+
+def quantity(record: dict, path: str, fmt: str = ".5g") -> str:
+    """A number of a record with its unit (``0.1264 in``, ``64.37 km/h``): ``path`` as in the record's ``units``
+    but with the US key names (``inputs.speed_mph``); the SI names are found from them."""
+    from ..units import rename_path
+    path = rename_path(path, record.get("units_system", "us"))
+    obj = record
+    for k in path.split("."):
+        obj = obj[k]
+    unit = record.get("units", {}).get(path, "")
+    return f"{obj:{fmt}}" + (f" {unit}" if unit else "")
+
+
 def run_case(args, solve):
-    """Run an analysis on the chosen model; a ValueError is a user error.  Returns (model, result, dict)."""
+    """Run an analysis on the chosen model; a ValueError is a user error.  Returns (model, result, dict): the
+    dict in the units of ``--units``."""
     model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
                       getattr(args, "creep_law", "linear_kalker"))
     try:
@@ -137,8 +165,9 @@ def run_case(args, solve):
     out["inputs"]["vehicle"] = args.vehicle
     if getattr(args, "geometry", None):
         out["inputs"]["geometry"] = args.geometry
+    out = record_in_units(args, model, out)
     if args.json:
-        print(json.dumps(json_safe(out), indent=2))
+        print(json.dumps(out, indent=2))
     return model, result, out
 
 

@@ -1,0 +1,315 @@
+"""Units at the face: the unit of every number railgen reports, and its records in the US or the SI system.
+
+Inside, railgen works in the thesis's lb, in, s, rad (:data:`railgen.contract.UNITS`), with speeds in mph and
+accelerations in the thesis's g of 386.4 in/s^2 (the Appendix C listing's ``G``).  At the face a result's record
+(its ``to_dict()``) is given in one of two systems:
+
+``us``
+    the internal units; speeds in mph, accelerations in g (the keys as they are: ``speed_mph``,
+    ``acceleration_rms_g``).
+``si``
+    m, N, kg, s, rad; vehicle speeds in km/h (EN 14363's unit and European practice, a unit accepted for use with
+    the SI) and accelerations in m/s^2.  A key that names its unit is renamed with it (``speed_mph`` ->
+    ``speed_km_h``, ``acceleration_rms_g`` -> ``acceleration_rms_m_s2``).
+
+Either way the record carries ``units``: the unit of every physical number, by its path (keys joined by ``.``,
+``[]`` for the items of a list of records), as an expression :func:`unit_registry` parses.  A number without an
+entry is dimensionless (a count, a ratio, a residual, a status).  pint does the conversions; :func:`in_units`
+converts a record and :func:`record_units` says what its numbers are.
+"""
+from __future__ import annotations
+
+import functools
+import re
+
+__all__ = ["UNIT_SYSTEMS", "G_IN_S2", "M_PER_IN", "N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_S_PER_MPH",
+           "unit_registry", "si_unit", "rename_path", "speed_in", "model_units", "record_units", "in_units", "description_unit_system"]
+
+#: the systems a record can be given in
+UNIT_SYSTEMS = ("us", "si")
+
+#: the thesis's acceleration of gravity [in/s^2] (Appendix C listing), the unit of railgen's accelerations in g
+G_IN_S2 = 386.4
+#: metres per inch (exact)
+M_PER_IN = 0.0254
+#: newtons per pound-force (exact: 0.45359237 kg x 9.80665 m/s^2)
+N_PER_LBF = 4.4482216152605
+#: kilograms per lbf s^2/in, the internal unit of mass
+KG_PER_LBF_S2_PER_IN = N_PER_LBF / M_PER_IN
+#: metres per second per mph (exact)
+M_S_PER_MPH = 0.44704
+
+# the tokens of a unit expression and their SI counterparts (speeds: km/h; the thesis's g: m/s^2)
+_SI_TOKENS = {"in": "m", "lbf": "N", "mph": "km/h", "g_thesis": "(m/s**2)"}
+# the unit a key's name ends with, and its SI spelling (``_g``: of the accelerations' keys only)
+_SUFFIXES = {"_mph": ("mph", "_km_h"), "_g": ("g_thesis", "_m_s2")}
+
+
+def _named_unit(key: str) -> str | None:
+    """The unit a key names: ``..._mph`` (a speed), ``acceleration..._g`` (an acceleration in the thesis's g)."""
+    if key.endswith("_mph"):
+        return "mph"
+    if key.startswith("acceleration") and key.endswith("_g"):
+        return "g_thesis"
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def unit_registry():
+    """pint's registry with railgen's one unit of its own: ``g_thesis`` = 386.4 in/s^2 (the thesis's g)."""
+    import pint
+    ureg = pint.UnitRegistry()
+    ureg.define(f"g_thesis = {G_IN_S2} * inch / second ** 2")
+    return ureg
+
+
+def si_unit(unit: str) -> str:
+    """The SI counterpart of a US (internal) unit expression: in -> m, lbf -> N, mph -> km/h, g_thesis -> m/s**2;
+    s, rad, Hz and deg stay."""
+    if unit in _SI_TOKENS:
+        return _SI_TOKENS[unit].strip("()")
+    return re.sub(r"[A-Za-z_]+", lambda m: _SI_TOKENS.get(m.group(0), m.group(0)), unit)
+
+
+def _factor(unit: str, target: str) -> float:
+    ureg = unit_registry()
+    return float(ureg.Quantity(1.0, unit).to(target).magnitude)
+
+
+def description_unit_system(raw: dict) -> str:
+    """A description's own system: ``si`` when its quantities are written in metric units (m, mm, N, kg), else
+    ``us`` (the SDP40's lbf and in, or bare numbers in the internal units)."""
+    ureg = unit_registry()
+    metric = imperial = 0
+    for value in raw.get("parameters", {}).values():
+        if not isinstance(value, str):
+            continue
+        try:
+            q = ureg.Quantity(value)
+        except Exception:                       # a parameter that names another one, or an expression
+            continue
+        if not hasattr(q, "units"):
+            continue
+        names = str(q.units)
+        metric += any(u in names for u in ("meter", "newton", "gram"))
+        imperial += any(u in names for u in ("inch", "foot", "pound", "mile"))
+    return "si" if metric > imperial else "us"
+
+
+def _state_unit(name: str, role, spaced: set) -> str:
+    base = "in" if role.dof == "lateral" or (role.dof == "internal" and role.element in spaced) else "rad"
+    return f"{base}/s" if role.rate else base
+
+
+def model_units(model) -> dict:
+    """The US (internal) unit of every state, nonlinearity input and equivalent gain of a generated model.
+
+    States: lateral displacements in, yaw and roll angles rad, an internal (series spring-damper) state in its
+    element's stroke unit; rates per second.  A nonlinearity input has the unit of the states it is made of (read
+    from the generated ``z``).  A gain is its element's force (lbf, or lbf in for an angular input) per unit input;
+    the wheel/rail geometry gains of (4.42)-(4.46) are dimensionless.
+
+    Returns
+    -------
+    dict
+        ``{"states": {...}, "nonlinearity_inputs": {...}, "gains": {...}}``, name -> unit expression.
+    """
+    raw = model.description_raw() if hasattr(model, "description_raw") else {}
+    elements = {e.get("name"): e for e in raw.get("elements", []) if isinstance(e, dict)}
+    spaced = {n for n, e in elements.items() if "lateral_spacing" in e}
+    states = {n: _state_unit(n, r, spaced) for n, r in zip(model.states, model.state_roles)}
+    for u in model.manifest.get("inputs", []):                 # the track: u_i [in], u_i_dot [in/s]
+        states[u] = "in/s" if u.endswith("_dot") else "in"
+    z_units = {}
+    for zname in model.nonlinearity_inputs:
+        info = model.manifest.get("nonlinear_elements", {}).get(zname, {})
+        if info.get("kind") == "wheel_rail_geometry":
+            z_units[zname] = "in"                              # the excursion y - u
+            continue
+        el = elements.get(info.get("element"), {})
+        base = "in" if el.get("direction") == "lateral" or "lateral_spacing" in el else "rad"
+        z_units[zname] = f"{base}/s" if info.get("kind") == "coulomb" else base   # (2.8): on the slip rate
+    gains = {}
+    for zname, info in model.manifest.get("nonlinear_elements", {}).items():
+        if info.get("kind") == "wheel_rail_geometry":
+            continue
+        u = z_units[zname]
+        force = "lbf" if u.split("/")[0] == "in" else "lbf*in"
+        gains[info["gain"]] = _per(force, u)
+    coords = dict(zip(model.states, model.state_roles))
+    for el in model.manifest.get("elements", []):
+        rows_ = [r.removesuffix("_equation") for r in el.get("row_names", [])]
+        forces = ["lbf" if coords.get(r) is not None and coords[r].dof == "lateral" else "lbf*in" for r in rows_]
+        ins = [z_units.get(n) or states.get(n, "") for n in el["inputs"]]
+        names = iter(el.get("gains", []))
+        for f in forces:
+            for u in ins:
+                g = next(names, None)
+                if g is not None:
+                    gains[g] = _per(f, u)
+        for c, f in zip(el.get("constants", []), forces):
+            gains[c] = f
+    return {"states": states, "nonlinearity_inputs": z_units, "gains": gains}
+
+
+def _per(force: str, unit: str) -> str:
+    """``force`` per ``unit`` as a unit expression (dimensionless when they are the same)."""
+    if not unit:
+        return force
+    if force == "lbf*in" and unit == "in":
+        return "lbf"
+    return f"{force}/({unit})" if "/" in unit else f"{force}/{unit}"
+
+
+def _leaf_unit(path: list, key: str, units: dict) -> str | None:
+    parent = path[-1] if path else ""
+    if _named_unit(key):
+        return _named_unit(key)
+    if parent == "acceleration_psd_g":
+        return "g_thesis**2/Hz"
+    if _named_unit(parent):
+        return _named_unit(parent)
+    if key.endswith("_hz"):
+        return "Hz"
+    if key.endswith("_deg"):
+        return "deg"
+    z, s, g = units["nonlinearity_inputs"], units["states"], units["gains"]
+    if parent in ("rms", "means", "mean", "rms_ci90", "mean_ci90", "peak") and key in z:
+        return z[key] or None
+    if parent in ("rms_states", "mean_states") and key in s:
+        return s[key]
+    if parent == "psd" and key in z:
+        return f"({z[key]})**2/Hz"
+    if parent == "gains" and key in g:
+        return g[key] or None
+    if key == "real":
+        return "1/s"
+    if key == "imag":
+        return "rad/s"
+    if key == "sigma_low":
+        return "rad/s"
+    return None
+
+
+def record_units(record: dict, model) -> dict:
+    """The US (internal) unit of every physical number of a result's record, by path.
+
+    Parameters
+    ----------
+    record : dict
+        A result's ``to_dict()`` (statlin, stability sweep, simulation summary), in the internal units.
+    model : railgen.models.GeneratedModel
+        The model it is of (for the units of its states, inputs and gains).
+
+    Returns
+    -------
+    dict
+        Path (``rms.excursion_1``, ``least_damped[].real``, ``modes.kinematic_truck_1.real``) -> unit expression.
+        A list of numbers has one entry, for all its items.
+    """
+    units = model_units(model)
+    out: dict = {}
+
+    def walk(obj, path: list, keys: list):
+        if isinstance(obj, dict):
+            if path and path[-1] == "mode_shape":
+                _mode_shape(obj, keys, units["states"], out)
+                return
+            for k, v in obj.items():
+                if k == "units":
+                    continue
+                walk(v, path + [str(k)], keys + [str(k)])
+        elif isinstance(obj, (list, tuple)):
+            if any(isinstance(v, dict) for v in obj):
+                for v in obj:
+                    if isinstance(v, dict):
+                        walk(v, path, keys[:-1] + [keys[-1] + "[]"] if keys else ["[]"])
+            elif obj and path:
+                u = _leaf_unit(path[:-1], path[-1], units)
+                if u:
+                    out[".".join(keys)] = u
+        elif isinstance(obj, (int, float)) and not isinstance(obj, bool) and path:
+            u = _leaf_unit(path[:-1], path[-1], units)
+            if u:
+                out[".".join(keys)] = u
+    walk(record, [], [])
+    return out
+
+
+def _mode_shape(shape: dict, keys: list, states: dict, out: dict) -> None:
+    """A mode shape's magnitudes are relative to its largest component (magnitude 1, phase 0): each is in its
+    coordinate's unit per the reference's."""
+    ref = next((k for k, v in shape.items() if isinstance(v, dict) and v.get("magnitude") == 1.0), None)
+    for k, v in shape.items():
+        if not isinstance(v, dict):
+            continue
+        out[".".join(keys + [k, "phase_deg"])] = "deg"
+        if ref is not None and states.get(k) != states.get(ref):
+            out[".".join(keys + [k, "magnitude"])] = f"({states.get(k)})/({states.get(ref)})"
+
+
+def _renamed(key: str, system: str) -> str:
+    if system == "si" and _named_unit(key):
+        for suffix, (_, si) in _SUFFIXES.items():
+            if key.endswith(suffix):
+                return key[: -len(suffix)] + si
+    return key
+
+
+def speed_in(system: str):
+    """The unit of vehicle speeds in a system and the conversion from mph: ``("mph", identity)`` or
+    ``("km/h", f)``."""
+    if system == "us":
+        return "mph", (lambda v: v)
+    f = _factor("mph", "km/h")
+    return "km/h", (lambda v: v * f)
+
+
+def rename_path(path: str, system: str) -> str:
+    """A record's path (US key names) as it reads in ``system``: ``inputs.speed_mph`` -> ``inputs.speed_km_h``."""
+    return ".".join(_renamed(k, system) for k in path.split("."))
+
+
+def in_units(record: dict, model, system: str = "us") -> dict:
+    """A result's record in a unit system, carrying the unit of each of its numbers.
+
+    Parameters
+    ----------
+    record : dict
+        A result's ``to_dict()`` in the internal units.
+    model : railgen.models.GeneratedModel
+    system : {"us", "si"}
+        ``us``: the record as it is; ``si``: every physical number converted (by pint), the keys that name their
+        unit renamed (``_mph`` -> ``_km_h``, ``_g`` -> ``_m_s2``).
+
+    Returns
+    -------
+    dict
+        The record with ``units_system`` and ``units`` (path -> unit, paths with the renamed keys).
+    """
+    if system not in UNIT_SYSTEMS:
+        raise ValueError(f"unknown unit system {system!r}; use one of {', '.join(UNIT_SYSTEMS)}")
+    units = record_units(record, model)
+    if system == "us":
+        return {**record, "units_system": "us", "units": units}
+    factors = {path: _factor(u, si_unit(u)) for path, u in units.items()}
+
+    def convert(obj, keys: list):
+        if isinstance(obj, dict):
+            return {_renamed(str(k), system): convert(v, keys + [str(k)]) for k, v in obj.items()}
+        if isinstance(obj, (list, tuple)):
+            if any(isinstance(v, dict) for v in obj):
+                item = keys[:-1] + [keys[-1] + "[]"] if keys else ["[]"]
+                return [convert(v, item) if isinstance(v, dict) else v for v in obj]
+            f = factors.get(".".join(keys))
+            return [v * f if f is not None and _number(v) else convert(v, keys) if isinstance(v, list) else v
+                    for v in obj]
+        f = factors.get(".".join(keys))
+        return obj * f if f is not None and _number(obj) else obj
+    out = convert({k: v for k, v in record.items() if k != "units"}, [])
+    renamed = {rename_path(path, system): si_unit(u) for path, u in units.items()}
+    return {**out, "units_system": "si", "units": renamed}
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
