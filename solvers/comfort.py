@@ -22,10 +22,12 @@ one-third-octave frequencies 10^(k/10) Hz).  No second source of the Wb constant
 Comfort index, standard method (EN 12299): N_MV = 6 sqrt((a_XP95^Wd)^2 + (a_YP95^Wd)^2 + (a_ZP95^Wb)^2), a_P95 the
 95th percentile of the rms values of the weighted floor acceleration over consecutive 5 s blocks (the standard takes
 60 blocks, 5 min).  The lateral part is 6 a_YP95^Wd.  From a PSD the 5-s rms values are not available; for a
-stationary Gaussian process the 5-s mean square is close to a scaled chi-square with nu = 2 B_e T degrees of freedom
-(B_e = (int S_w df)^2 / int S_w^2 df the statistical bandwidth of the weighted PSD S_w = abs(W)^2 S, T = 5 s; Bendat &
-Piersol), so a_P95 = sigma_w sqrt(chi2_nu^-1(0.95) / nu); ``correction=False`` takes a_P95 = sigma_w, the
-weighted rms (the approximation sigma_5s ~ sigma that the 5-s values scatter little).
+stationary Gaussian process the 5-s mean square is close to a scaled chi-square with the mean and the exact variance
+of a 5-s mean square (:func:`lateral_comfort_index_from_psd`, ``block_model="finite"``), or, for blocks much longer
+than the correlation time, with nu = 2 B_e T degrees of freedom (B_e = (int S_w df)^2 / int S_w^2 df the statistical
+bandwidth of the weighted PSD S_w = abs(W)^2 S, T = 5 s; Bendat & Piersol; ``"asymptotic"``); so a_P95 = sigma_w
+sqrt(chi2_nu^-1(0.95) / nu).  ``"none"`` takes a_P95 = sigma_w, the weighted rms (the approximation that the 5-s
+values scatter little).
 
 Sperling's ride index for random vibration (the spectral form of Sperling's Wz = 0.896 (b^3 F(f) / f)^(1/10))::
 
@@ -55,7 +57,7 @@ from ._checks import positive as _positive
 
 __all__ = ["STANDARD_GRAVITY", "G_IN_S2", "M_PER_IN", "WEIGHTINGS", "WeightingParameters", "weighting_parameters",
            "weighting_response", "weighting_sos", "weight_trace", "weighted_rms_from_psd", "weighted_rms_from_trace",
-           "block_rms", "ComfortIndex", "lateral_comfort_index", "lateral_comfort_index_from_psd",
+           "block_rms", "BLOCK_MODELS", "ComfortIndex", "lateral_comfort_index", "lateral_comfort_index_from_psd",
            "mean_comfort_index", "SPERLING_BAND_HZ", "sperling_weighting", "SperlingIndex", "sperling_from_psd",
            "sperling_from_trace"]
 
@@ -416,27 +418,66 @@ def lateral_comfort_index(signal, fs: float, *, block_s: float = 5.0, percentile
     return ComfortIndex(6.0 * a95, {"y": a95}, {"y": "Wd"}, "trace", block_s, percentile, len(r), "", {"y": r})
 
 
-def _a95_psd(f_hz, psd, name, block_s, percentile, correction):
+#: the models of the 5-s block rms from a PSD (:func:`lateral_comfort_index_from_psd`)
+BLOCK_MODELS = ("finite", "asymptotic", "none")
+
+
+def _a95_psd(f_hz, psd, name, block_s, percentile, block_model):
+    if block_model not in BLOCK_MODELS:
+        raise ValueError(f"unknown block_model {block_model!r}; known: {', '.join(map(repr, BLOCK_MODELS))}")
     percentile = _percentile(percentile)
     f, S = _psd_arrays(f_hz, psd)
     Sw = np.abs(weighting_response(name, f)) ** 2 * S
     var = float(np.trapezoid(Sw, f))
     sigma = math.sqrt(var)
-    if not correction or var == 0:
+    T = block_s
+    if block_model == "none" or var == 0:
         return sigma, "a_P95 = weighted rms (5-s rms taken as the rms)"
-    Be = var**2 / float(np.trapezoid(Sw**2, f))
-    nu = 2.0 * Be * block_s
+    if block_model == "asymptotic":
+        Be = var**2 / float(np.trapezoid(Sw**2, f))
+        nu = 2.0 * Be * T
+        return (sigma * math.sqrt(stats.chi2.ppf(percentile / 100.0, nu) / nu),
+                f"a_P95 = sigma_w sqrt(chi2^-1({percentile / 100:g}, nu)/nu), nu = 2 B_e T = {nu:.4g} (stationary "
+                "Gaussian, blocks much longer than the correlation time)")
+    df = min(float(np.min(np.diff(f))), 1.0 / (20.0 * T))
+    df = max(df, f[-1] / 4e6)                                         # at most 4e6 points
+    fu = np.arange(0.0, f[-1] + 0.5 * df, df)
+    Su = np.interp(fu, f, Sw, left=0.0, right=0.0)
+    c = Su * df
+    c[0] *= 0.5
+    c[-1] *= 0.5
+    N = 1 << int(np.ceil(np.log2(max(len(c), 1000.0 / (T * df)))))  # tau step 1/(N df) <= T/1000
+    R = N * np.fft.ifft(c, n=N).real                                  # R(j / (N df)) = sum c_k cos(2 pi f_k tau)
+    tau = np.arange(N) / (N * df)
+    inside = tau <= T
+    var_ms = 4.0 / T * float(np.trapezoid((1.0 - tau[inside] / T) * R[inside] ** 2, tau[inside]))
+    nu = 2.0 * var**2 / var_ms
     return (sigma * math.sqrt(stats.chi2.ppf(percentile / 100.0, nu) / nu),
-            f"a_P95 = sigma_w sqrt(chi2^-1({percentile / 100:g}, nu)/nu), nu = 2 B_e T = {nu:.4g} (stationary Gaussian)")
+            f"a_P95 = sigma_w sqrt(chi2^-1({percentile / 100:g}, nu)/nu), nu = 2 sigma^4 / Var(ms_T) = {nu:.4g} "
+            f"(exact variance of the {T:g} s mean square, stationary Gaussian)")
 
 
 def lateral_comfort_index_from_psd(f_hz, psd, *, block_s: float = 5.0, percentile: float = 95.0,
-                                   correction: bool = True) -> ComfortIndex:
+                                   block_model: str = "finite") -> ComfortIndex:
     """Lateral part of the EN 12299 comfort index from a one-sided lateral acceleration PSD.
 
-    The 5-s rms values of a stationary Gaussian process scatter around the weighted rms sigma_w; with
-    ``correction`` (default) a_YP95 is the 95th percentile of the chi-square model of the module docstring,
-    otherwise sigma_w itself.
+    The 5-s rms values of a stationary Gaussian response scatter around the weighted rms sigma_w; a_YP95 is the
+    95th percentile of a model of them.
+
+    For a stationary Gaussian response the mean square of the Wd-weighted acceleration over a block of T = 5 s has
+    the mean sigma_w^2 and the variance (exact for any T)::
+
+        Var(ms_T) = (4 / T) int_0^T (1 - tau / T) R(tau)^2 dtau,    R(tau) = int S_w(f) cos(2 pi f tau) df,
+
+    S_w = abs(Wd)^2 S.  ``finite`` (default) takes ms_T as a scaled chi-square with the same mean and this variance
+    (nu = 2 sigma_w^4 / Var(ms_T), Satterthwaite), so a_P95 = sigma_w sqrt(chi2^-1(0.95, nu) / nu).
+    ``asymptotic``: nu = 2 B_e T, the limit of the same variance for T much longer than the correlation time,
+    Var -> sigma_w^4 / (B_e T).  For
+    a carbody's narrow-band sway (nu of 2-10 in 5 s) that limit is too small a nu and puts a_P95 3-10 % high
+    (tests/test_ride_comfort.py, docs/ride_comfort.md).  ``none``: a_P95 = sigma_w.
+
+    R is formed on a uniform grid (the PSD interpolated linearly, step at most the finest step of ``f_hz`` and
+    1 / (20 T)) by FFT.
 
     Parameters
     ----------
@@ -445,17 +486,17 @@ def lateral_comfort_index_from_psd(f_hz, psd, *, block_s: float = 5.0, percentil
     psd : array_like
         One-sided PSD of the lateral acceleration [(m/s^2)^2/Hz].
     block_s : float
-        Block length [s].
+        Block length [s] (EN 12299: 5 s).
     percentile : float
-        Percentile of the block rms values.
-    correction : bool
-        Apply the chi-square percentile model (True) or take a_P95 = sigma_w (False).
+        Percentile of the block rms values (EN 12299: 95).
+    block_model : {"finite", "asymptotic", "none"}
 
     Returns
     -------
     ComfortIndex
+        ``index`` = 6 a_YP95; ``approximation`` names the model and its nu.
     """
-    a95, how = _a95_psd(f_hz, psd, "Wd", _positive(block_s, "block_s"), percentile, correction)
+    a95, how = _a95_psd(f_hz, psd, "Wd", _positive(block_s, "block_s"), percentile, block_model)
     return ComfortIndex(6.0 * a95, {"y": a95}, {"y": "Wd"}, "psd", block_s, percentile, None, how)
 
 

@@ -119,8 +119,8 @@ def test_lateral_comfort_index_psd_route_agrees_with_the_trace_route():
     S = _lateral_psd(f)
     x, _ = _gaussian_trace(f, S, FS, n, seed=11)
     tr = lateral_comfort_index(x, FS)
-    ps = lateral_comfort_index_from_psd(f, S)
-    plain = lateral_comfort_index_from_psd(f, S, correction=False)
+    ps = lateral_comfort_index_from_psd(f, S, block_model="asymptotic")
+    plain = lateral_comfort_index_from_psd(f, S, block_model="none")
     assert tr.n_blocks == 600 and tr.method == "trace" and ps.method == "psd"
     nu = float(ps.approximation.split("nu = 2 B_e T = ")[1].split()[0])
     sigma2 = plain.a95_m_s2["y"] ** 2

@@ -17,6 +17,7 @@ the SL is exact, the PSD route's 5-s block model against long Gaussian traces, a
 3. Bad input.
 """
 import dataclasses
+import json
 import math
 import time
 
@@ -42,77 +43,66 @@ INDICES = ("wd_rms_m_s2", "n_mv", "wz")
 POINTS = ("carbody", "carbody_over_truck_1", "carbody_over_truck_2")
 N_COMPARISONS = len(SPEEDS) * len(POINTS) * len(INDICES)
 ALPHA = 0.10 / N_COMPARISONS                                    # Bonferroni: 90 % for all comparisons together
-_CASE = {}
 
 
-@pytest.fixture
-def linear_case(linear_suspension_raw, tmp_path_factory):
-    """The linear full carbody, its SL (dense grid) and simulated comfort at both speeds (made once per session)."""
-    if not _CASE:
-        t0 = time.process_time()
-        raw = linear_suspension_raw(PROFILE)
-        (folder,) = generate(parse_description(raw, "test:linear"), ("full",), "linear_profile",
-                             tmp_path_factory.mktemp("ride_comfort"))
-        model = load_model(str(folder), check=False)
-        table = linear_geometry_table(model, PROFILE["lambda"], PROFILE["Delta"], PROFILE["a1"])
-        for v in SPEEDS:
-            res = statlin(model, geometry=table, speed_mph=v, track_class=QUARTER_CLASS_6, grid="dense",
-                          start_mph=None)
-            assert res.status == "stable", res.message
-            sims = [simulate(model, table, v, QUARTER_CLASS_6, DURATION_S, seed=s) for s in SEEDS]
-            _CASE[v] = (res, rc.sl_ride_comfort(model, res, track=QUARTER_CLASS_6),
-                        rc.simulation_ride_comfort(model, sims, discard_s=DISCARD_S, alpha=ALPHA))
-        _CASE["model"] = model
-        _CASE["cpu_s"] = time.process_time() - t0
-    return _CASE
-
-
-@pytest.mark.parametrize("speed", SPEEDS)
-def test_linear_vehicle_sl_comfort_inside_the_simulation_intervals(linear_case, speed):
+def test_linear_vehicle_sl_comfort_inside_the_simulation_intervals(linear_suspension_raw, tmp_path):
     """Where the SL is exact (a linear vehicle), its comfort indices at the carbody centre and above each truck are
-    inside the simulation's intervals (each at 1 - 0.1/18; all 18 together at 90 %)."""
-    res, sl, sim = linear_case[speed]
-    assert sl.grid == "dense" and sl.band_hz[0] < 0.1 and sl.band_hz[1] > 30
-    assert set(sl.points) == set(sim.points) == set(POINTS)
-    # the accelerations of the simulation are the rhs rows (the carbody rows read only the state)
-    assert set(sim.details["acceleration_routes"].values()) == {"rhs rows at the saved states"}
+    inside the simulation's intervals at 40 and 60 mph (each at 1 - 0.1/18; all 18 together at 90 %).  One test
+    (the model, 2 SL solves and 24 runs are made once, also under pytest-xdist)."""
+    t0 = time.process_time()
+    raw = linear_suspension_raw(PROFILE)
+    (folder,) = generate(parse_description(raw, "test:linear"), ("full",), "linear_profile", tmp_path)
+    model = load_model(str(folder), check=False)
+    table = linear_geometry_table(model, PROFILE["lambda"], PROFILE["Delta"], PROFILE["a1"])
+    cases = {}
+    for v in SPEEDS:
+        res = statlin(model, geometry=table, speed_mph=v, track_class=QUARTER_CLASS_6, grid="dense", start_mph=None)
+        assert res.status == "stable", res.message
+        sims = [simulate(model, table, v, QUARTER_CLASS_6, DURATION_S, seed=s) for s in SEEDS]
+        cases[v] = (res, rc.sl_ride_comfort(model, res, track=QUARTER_CLASS_6),
+                    rc.simulation_ride_comfort(model, sims, discard_s=DISCARD_S, alpha=ALPHA))
+    print(f"\nlinear case (model generation, 2 SL solves, {2 * len(SEEDS)} runs of {DURATION_S:g} s): "
+          f"{time.process_time() - t0:.1f} s CPU")
     bad = []
-    for k in POINTS:
-        for name in INDICES:
-            lo, hi = sim[k].intervals[name]
-            value = getattr(sl[k], name)
-            if not lo <= value <= hi:
-                bad.append((k, name, value, getattr(sim[k], name), (lo, hi)))
+    for v, (_, sl, sim) in cases.items():
+        assert sl.grid == "dense" and sl.band_hz[0] < 0.1 and sl.band_hz[1] > 30
+        assert set(sl.points) == set(sim.points) == set(POINTS)
+        # the simulation's accelerations are the rhs rows (the carbody rows read only the state)
+        assert set(sim.details["acceleration_routes"].values()) == {"rhs rows at the saved states"}
+        for k in POINTS:
+            for name in INDICES:
+                lo, hi = sim[k].intervals[name]
+                value = getattr(sl[k], name)
+                if not lo <= value <= hi:
+                    bad.append((v, k, name, value, getattr(sim[k], name), (lo, hi)))
+        # the points differ by more than the intervals (x psi_c'' matters)
+        for name in ("wd_rms_m_s2", "n_mv"):
+            assert getattr(sl["carbody_over_truck_1"], name) > 2 * sim["carbody"].intervals[name][1], name
     assert not bad, bad
-    # the intervals can tell: the points differ by more than the intervals' widths (x psi_c'' matters)
-    for name in ("wd_rms_m_s2", "n_mv"):
-        lo, hi = sim["carbody"].intervals[name]
-        assert getattr(sl["carbody_over_truck_1"], name) > 2 * hi, name
+    _intervals_narrow_enough_to_fail(cases)
+    _floor_points_need_the_cross_spectrum(model, *cases[40.0])
 
 
-def test_linear_vehicle_intervals_are_narrow_enough_to_fail(linear_case):
-    """The test above can fail: every interval's relative half-width admits at most a 15 % error of the
+def _intervals_narrow_enough_to_fail(cases):
+    """The comparison can fail: every interval's relative half-width admits at most a 15 % error of the
     acceleration level for the Wd rms (Wz goes as its 0.3th power: 0.3 x 15 %) and 20 % for N_MV (the tail of
     240 block values).  Measured: 6-11 % (Wd rms), 7-14 % (N_MV), 2.1-3.5 % (Wz) with seeds 0-11; up to 12 %,
     16 % and 3.6 % with seeds 12-23 and 24-35 (which pass the comparison too)."""
     widths = {}
-    for v in SPEEDS:
-        sim = linear_case[v][2]
+    for v, (_, _, sim) in cases.items():
         for k in POINTS:
             for name in INDICES:
                 lo, hi = sim[k].intervals[name]
                 widths[(v, k, name)] = (hi - lo) / (hi + lo)
-    print("\nrelative half-widths:", {f"{v:g} {k} {n}": round(w, 4) for (v, k, n), w in widths.items()})
+    print("relative half-widths:", {f"{v:g} {k} {n}": round(w, 4) for (v, k, n), w in widths.items()})
     for (v, k, name), w in widths.items():
         assert w < {"wd_rms_m_s2": 0.15, "n_mv": 0.20, "wz": 0.3 * 0.15}[name], (v, k, name, w)
 
 
-def test_floor_points_need_the_cross_spectrum(linear_case):
+def _floor_points_need_the_cross_spectrum(model, res, sl, sim):
     """The point above a truck is y_c'' + x psi_c'' with its cross spectrum: its PSD from the coordinates' transfer
     functions differs from abs(H_y)^2 + x^2 abs(H_psi)^2 (the sum of the two PSDs), and the centre's is the SL's own
     ``acceleration_psd_g["carbody"]``; the truck positions are the description's +-L = +-276 in."""
-    model = linear_case["model"]
-    res = linear_case[40.0][0]
     xs = rc.ride_comfort_points(model)
     assert xs == pytest.approx({"carbody": 0.0, "carbody_over_truck_1": 276 * 0.0254,
                                 "carbody_over_truck_2": -276 * 0.0254}, rel=1e-12)
@@ -126,11 +116,10 @@ def test_floor_points_need_the_cross_spectrum(linear_case):
     r1, r2, rs = (weighted_rms_from_psd(f, p, "Wd") for p in (psd["carbody_over_truck_1"],
                                                                psd["carbody_over_truck_2"], summed))
     assert abs(r1 / rs - 1) > 0.02 and abs(r2 / rs - 1) > 0.02 and r1 > r2        # front above rear at 40 mph
-    # the simulation's comfort of the same runs, with its intervals, puts the two points apart as the SL does
-    sim = linear_case[40.0][2]
+    assert r1 == pytest.approx(sl["carbody_over_truck_1"].wd_rms_m_s2, rel=1e-12)
+    # the simulated comfort of the same runs puts the two points in the same order
     assert sim["carbody_over_truck_1"].wd_rms_m_s2 > sim["carbody_over_truck_2"].wd_rms_m_s2
-    print(f"\nlinear case (model generation, 2 SL solves, {2 * len(SEEDS)} runs of {DURATION_S:g} s): "
-          f"{linear_case['cpu_s']:.1f} s CPU")
+
 
 
 # --- 2. the 5-s block model on a narrow-band Gaussian trace ------------------------------------------------------
@@ -154,17 +143,17 @@ def _gaussian_trace(f, S, n, seed):
 def test_block_model_against_a_long_narrow_band_trace():
     """6000 s (1200 blocks of 5 s) of a Gaussian sway: the trace's a_YP95 (the blocks' 95th percentile, EN 12299
     on the trace) has a 99 % distribution-free interval (order statistics); the exact-variance model of the PSD
-    route is inside it, comfort.py's long-block limit nu = 2 B_e T (3.7 here, against 5.8) above it."""
+    route is inside it, comfort.py's long-block limit nu = 2 B_e T (3.7 here, against 6.5) above it."""
     n = int(6000 * FS)
     f = np.fft.rfftfreq(n, 1 / FS)
     S = _sway_psd(f)
     x = _gaussian_trace(f, S, n, seed=3)
     tr = lateral_comfort_index(x, FS)
     lo, hi = (6 * v for v in rc._quantile_interval(tr.block_rms_m_s2["y"], 0.95, 0.01))
-    finite = rc.block_a95_from_psd(f, S)
-    limit = lateral_comfort_index_from_psd(f, S)
-    assert rc.block_a95_from_psd(f, S, block_model="asymptotic").index == limit.index
-    assert rc.block_a95_from_psd(f, S, block_model="none").index == pytest.approx(
+    finite = lateral_comfort_index_from_psd(f, S)
+    limit = lateral_comfort_index_from_psd(f, S, block_model="asymptotic")
+    assert lateral_comfort_index_from_psd(f, S, block_model="asymptotic").index == limit.index
+    assert lateral_comfort_index_from_psd(f, S, block_model="none").index == pytest.approx(
         6 * weighted_rms_from_psd(f, S, "Wd"), rel=1e-12)
     assert lo <= finite.index <= hi, (finite.index, (lo, hi), tr.index)
     assert limit.index > hi, (limit.index, (lo, hi))
@@ -182,7 +171,7 @@ def test_pooled_intervals_contain_the_exact_values():
     runs = [_gaussian_trace(f, S, n, seed=100 + k) for k in range(10)]
     p = rc.comfort_from_traces(runs, FS, alpha=0.01, point="sway")
     exact = {"wd_rms_m_s2": weighted_rms_from_psd(f, S, "Wd"), "wz": sperling_from_psd(f, S).wz,
-             "n_mv": rc.block_a95_from_psd(f, S).index}
+             "n_mv": lateral_comfort_index_from_psd(f, S).index}
     for name, v in exact.items():
         lo, hi = p.intervals[name]
         assert lo <= v <= hi, (name, v, (lo, hi), getattr(p, name))
@@ -242,6 +231,7 @@ def test_bad_input_names_the_field():
         rc.simulation_ride_comfort(HALF, a, discard_s=0.5, parameters={"ksy": 2e5})
     ok = rc.simulation_ride_comfort(HALF, a, discard_s=0.5)
     assert set(ok.points) == {"carbody"} and ok.points["carbody"].intervals == {}
-    assert ok.to_dict()["points"]["carbody"]["n_mv"] == ok["carbody"].n_mv
+    assert json.loads(json.dumps(ok.to_dict()))["points"]["carbody"]["n_mv"] == ok["carbody"].n_mv
+    assert json.loads(json.dumps(rc.sl_ride_comfort(HALF, res).to_dict()))["grid"] == "dense"
     with pytest.raises(KeyError, match="no point 'front'"):
         ok["front"]
