@@ -9,6 +9,9 @@ parameters, gains and geometry columns):
   (rows: excursion grid of the manifest; columns r_L, r_R, delta_L, delta_R, phi), read by linear interpolation;
 * its Jacobians in x and u are made from the saved ``rhs`` by CasADi AD when a model is loaded
   (:meth:`railgen.models.GeneratedModel.rhs_jacobian`), rather than stored (they are large);
+* ``wheel_rail_forces(x, u, p, V, geometry) -> Y``: per wheelset, the lateral force of the rails on it in the
+  track plane (creep and normal forces of both wheels, lbf); the track shifting force sum Y of EN 14363 is its
+  negative;
 * ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their DESIGN.md names;
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
 * ``delays(p, V) -> tau``: the time each axle runs behind the first;
@@ -42,8 +45,8 @@ __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETR
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs", "z", "eqlin", "delays", "geometry_functions", "element_inputs", "eqlin_elements",
-                  "geometry_at")
+FUNCTION_NAMES = ("rhs", "wheel_rail_forces", "z", "eqlin", "delays", "geometry_functions", "element_inputs",
+                  "eqlin_elements", "geometry_at")
 
 
 def _sx(symbols) -> tuple[ca.SX, dict]:
@@ -107,6 +110,12 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     in_names = ["x", "u", "p", "V", "geometry"]
     rhs = ca.Function("rhs", [X, U, P, VV, G], [xdot], in_names, ["xdot"])
     funcs = {"rhs": rhs.expand()}      # one SX graph: the table lookups become SX instructions (fast, batchable)
+    # the rails' lateral force on each wheelset, from the same state and lookups as the rhs
+    Y = to_casadi(model.wheel_rail_forces, mapping, cache)
+    y_core = ca.Function("wheel_rail_core", [q, qd, u, ud, p, V, geo], [Y])
+    Y_x = y_core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, ca.vertcat(*geo_vals))
+    funcs["wheel_rail_forces"] = ca.Function("wheel_rail_forces", [X, U, P, VV, G], [Y_x], in_names,
+                                             ["Y"]).expand()
 
     # --- nonlinearity inputs ------------------------------------------------------------------------------------
     zs = to_casadi(list(model.nonlinearity_inputs.values()), mapping, cache)

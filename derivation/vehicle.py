@@ -96,6 +96,10 @@ class VehicleModel:
     element_residuals : list of sympy.Expr
         The residuals with every nonlinear element (wheel/rail and suspension) replaced by its equivalent linear
         form, at every level.
+    wheel_rail_forces : list of sympy.Expr
+        Per wheelset (front first), the lateral force of the rails on it in the track plane: the sum of its two
+        wheels' creep forces and normal forces' lateral components (A.6.1 without the inertia and the suspension
+        terms).  Its negative is the force on the track, EN 14363's track shifting force sum Y.
     """
 
     name: str
@@ -127,6 +131,7 @@ class VehicleModel:
     element_inputs: dict = None
     element_gains: list = None
     element_residuals: list = None
+    wheel_rail_forces: list = None
 
 
 def _param(name: str) -> sp.Symbol:
@@ -414,7 +419,7 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]],
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
     residuals, eqlin, mixed_residuals = [], [], []
-    ws_eq, ws_mixed = {}, {}
+    ws_eq, ws_mixed, wheel_rail = {}, {}, {}
     for ws in wheelsets:
         i = ws.index
         y_, psi_ = ws.dofs["lateral"], ws.dofs["yaw"]
@@ -427,6 +432,10 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         nl[S.phidot] = geo_of[i]["dphi"] * excursion_rate[i]
         nl[S.F_susp_y], nl[S.M_susp_z] = Q_nl[y_], Q_nl[psi_]
         ws_eq[i] = (lat_nl.xreplace(nl), yaw_nl.xreplace(nl))
+        # the rails' lateral force on the wheelset: the lateral residual (A.6.1: M y'' minus the forces) without its
+        # inertia and suspension terms, negated
+        contact = {**nl, S.yddot: 0, S.psiddot: 0, S.F_susp_y: 0, S.M_susp_z: 0}
+        wheel_rail[i] = -lat_nl.xreplace(contact)
         mixed = dict(nl)
         mixed[S.F_susp_y], mixed[S.M_susp_z] = Q_of["elements"][y_], Q_of["elements"][psi_]
         ws_mixed[i] = (lat_nl.xreplace(mixed), yaw_nl.xreplace(mixed))
@@ -481,7 +490,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         nonlinearity_inputs=inputs, gain_inputs=gain_inputs, creep_law=creep_law,
                         nonlinear_elements=nonlinear, coordinate_roles=roles, internal=internal,
                         parameter_roles=parameter_roles, elements=elements, element_inputs=element_inputs,
-                        element_gains=element_gains, element_residuals=element_residuals)
+                        element_gains=element_gains, element_residuals=element_residuals,
+                        wheel_rail_forces=[wheel_rail[ws.index] for ws in wheelsets])
 
 
 def residual_names(coordinate_names) -> list[str]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import re
 
-__all__ = ["UNIT_SYSTEMS", "G_IN_S2", "M_PER_IN", "N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_S_PER_MPH",
+__all__ = ["UNIT_SYSTEMS", "G_IN_S2", "M_PER_IN", "N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_S_PER_MPH", "IN_S_PER_MPH",
            "unit_registry", "si_unit", "rename_path", "speed_in", "model_units", "record_units", "in_units", "description_unit_system"]
 
 #: the systems a record can be given in
@@ -38,6 +38,8 @@ N_PER_LBF = 4.4482216152605
 KG_PER_LBF_S2_PER_IN = N_PER_LBF / M_PER_IN
 #: metres per second per mph (exact)
 M_S_PER_MPH = 0.44704
+#: inches per second per mph (exact: 5280 x 12 / 3600)
+IN_S_PER_MPH = 17.6
 
 # the tokens of a unit expression and their SI counterparts (speeds: km/h; the thesis's g: m/s^2)
 _SI_TOKENS = {"in": "m", "lbf": "N", "mph": "km/h", "g_thesis": "(m/s**2)"}

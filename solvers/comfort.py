@@ -51,6 +51,8 @@ import numpy as np
 from scipy import signal as sps
 from scipy import stats
 
+from railgen.units import G_IN_S2, M_PER_IN
+
 from ._checks import positive as _positive
 
 __all__ = ["STANDARD_GRAVITY", "G_IN_S2", "M_PER_IN", "WEIGHTINGS", "WeightingParameters", "weighting_parameters",
@@ -61,10 +63,6 @@ __all__ = ["STANDARD_GRAVITY", "G_IN_S2", "M_PER_IN", "WEIGHTINGS", "WeightingPa
 
 #: m/s^2 per g (standard gravity)
 STANDARD_GRAVITY = 9.80665
-#: railgen's g in in/s^2 (DESIGN.md)
-G_IN_S2 = 386.4
-#: m per in
-M_PER_IN = 0.0254
 #: Sperling's frequency range [Hz]
 SPERLING_BAND_HZ = (0.5, 30.0)
 _SPERLING_VERTICAL = 0.588

@@ -49,10 +49,12 @@ import numpy as np
 from .fixed_point import ValueEnum
 from .parallel import cached_model, run_cases
 from .roles import lateral_indices
+from .running_stability import simulation_running_stability
 from .simulate import simulate, simulate_varying_speed
 from .sweep import speed_range
 
 __all__ = ["MotionVerdict", "MotionJudgement", "judge_motion", "cycles", "HuntingSpeed", "hunting_speed",
+           "en14363_judgement",
            "RampOutcome", "BifurcationDiagram", "ramp_bifurcation"]
 
 
@@ -257,6 +259,14 @@ class HuntingSpeed:
     bisection : list
         [speed_mph, verdict] of every bisection run.
     method : str
+    en14363 : list of dict
+        Per speed, EN 14363's verdict on the judged window (:func:`en14363_judgement`): ``status`` (``stable``,
+        ``unstable``, or ``undetermined`` when the window is shorter than the standard's 100 m), the deciding
+        ``criterion`` and ``location``, its ``limit``, ``max_rms``, ``unit`` and ``ratio``.
+    en14363_speed_mph : float or None
+        With ``judge="en14363"``: the lowest speed EN 14363 calls unstable (bisected); else the lowest scanned one.
+    judge : str
+        Which judge decides ``hunting_speed_mph``: ``motion`` (the trend of the cycle amplitudes) or ``en14363``.
     """
 
     inputs: dict
@@ -270,17 +280,48 @@ class HuntingSpeed:
     hunting_speed_mph: float | None = None
     bisection: list = field(default_factory=list)
     method: str = ""
+    en14363: list = field(default_factory=list)
+    en14363_speed_mph: float | None = None
+    judge: str = "motion"
 
     def to_dict(self) -> dict:
         return asdict(self)
 
     @property
     def table(self) -> list:
-        """Rows {speed_mph, verdict, hunting, trend_per_cycle, amplitude_in, frequency_hz, envelope_ratio}."""
+        """Rows {speed_mph, verdict, hunting, trend_per_cycle, amplitude_in, frequency_hz, envelope_ratio,
+        en14363} (the last: EN 14363's status)."""
+        en = self.en14363 or [{}] * len(self.speeds_mph)
         return [{"speed_mph": v, "verdict": d, "hunting": h, "trend_per_cycle": b, "amplitude_in": a,
-                 "frequency_hz": f, "envelope_ratio": r}
-                for v, d, h, b, a, f, r in zip(self.speeds_mph, self.verdicts, self.hunting, self.trend_per_cycle,
-                                               self.amplitude_in, self.frequency_hz, self.envelope_ratio)]
+                 "frequency_hz": f, "envelope_ratio": r, "en14363": e.get("status")}
+                for v, d, h, b, a, f, r, e in zip(self.speeds_mph, self.verdicts, self.hunting, self.trend_per_cycle,
+                                                  self.amplitude_in, self.frequency_hz, self.envelope_ratio, en)]
+
+
+def en14363_judgement(model, simulation, geometry, start_s: float = 0.0) -> dict:
+    """EN 14363 as a judge of a run: both of its methods from ``start_s`` on (the normal one on every wheelset's
+    sum Y, the simplified one on every truck frame's acceleration,
+    :func:`railgen.solvers.running_stability.simulation_running_stability`); the run is unstable when either
+    exceeds its limit, and the one nearest to (or furthest over) its limit is reported.
+
+    Returns
+    -------
+    dict
+        ``status`` (``stable``, ``unstable``, ``undetermined``), ``criterion``, ``location``, ``limit``,
+        ``max_rms``, ``unit``, ``ratio`` (max_rms / limit); ``undetermined`` with a ``message`` when the
+        assessed part of the run is shorter than the 100 m window.
+    """
+    trucks = sorted({r.index for r in model.state_roles if r.body == "truck" and r.dof == "lateral"})
+    try:
+        results = [simulation_running_stability(model, simulation, method="normal", geometry=geometry,
+                                                start_s=start_s)]
+        results += [simulation_running_stability(model, simulation, t, start_s=start_s) for t in trucks]
+    except ValueError as exc:
+        return {"status": "undetermined", "criterion": None, "location": None, "limit": None, "max_rms": None,
+                "unit": None, "ratio": None, "message": str(exc)}
+    worst = max(results, key=lambda r: r.ratio)
+    return {"status": worst.status.value, "criterion": worst.criterion, "location": worst.location,
+            "limit": worst.limit, "max_rms": worst.max_rms, "unit": worst.unit, "ratio": worst.ratio}
 
 
 def _lateral(model) -> list:
@@ -298,7 +339,9 @@ def _disturbed_run(case) -> dict:
                        save_every=1, parameters=case.get("parameters"), x0=x0)
     except ValueError:
         return {"verdict": MotionVerdict.diverged.value, "trend": None, "amplitude": None, "frequency": None,
-                "envelope": float("inf")}
+                "envelope": float("inf"), "en14363": {"status": "unstable", "criterion": "the run diverged",
+                                                     "location": None, "limit": None, "max_rms": None,
+                                                     "unit": None, "ratio": None}}
     window = case["window_s"] if case["window_s"] is not None else 0.5 * case["duration_s"]
     names = [k for k in sim.z if k.startswith("excursion_")]
     js = [judge_motion(sim.t, sim.z[k], window_s=window, tolerance=case["tolerance"]) for k in names]
@@ -308,13 +351,18 @@ def _disturbed_run(case) -> dict:
     amps = [j.amplitude_in for j in js if j.amplitude_in is not None]
     return {"verdict": _combine(js).value, "trend": max(trends) if trends else None,
             "amplitude": max(amps) if amps else None, "frequency": js[0].frequency_hz,
-            "envelope": float(peak / case["initial_excursion"])}
+            "envelope": float(peak / case["initial_excursion"]),
+            "en14363": en14363_judgement(model, sim, case["geometry"], start_s=sim.t[-1] - window)}
 
 
 def hunting_speed(model, geometry, speeds_mph, *, initial_excursion: float = 0.2, duration_s: float = 30.0,
                   window_s: float | None = None, tolerance: float = 0.002, dt: float = 0.002, xtol_mph: float = 0.5,
-                  parameters=None, workers=1, scheduler=None, progress=None) -> HuntingSpeed:
+                  parameters=None, workers=1, scheduler=None, progress=None, judge: str = "motion") -> HuntingSpeed:
     """The lowest speed at which the disturbed vehicle keeps hunting, by the per-speed judge (module docstring).
+
+    Two judges read every run's final window: the trend of its cycle amplitudes (:func:`judge_motion`) and EN
+    14363's running-stability criterion (:func:`en14363_judgement`).  ``judge`` says which one is bisected into
+    ``hunting_speed_mph``; the other's verdict is reported at every scanned speed.
 
     Parameters
     ----------
@@ -336,12 +384,17 @@ def hunting_speed(model, geometry, speeds_mph, *, initial_excursion: float = 0.2
         RK4 step, bisection tolerance [mph], parameter overrides.
     workers, scheduler, progress
         Where the scan runs (:func:`railgen.solvers.parallel.run_cases`); the bisection runs here.
+    judge : {"motion", "en14363"}
+        The judge of ``hunting_speed_mph``.
 
     Returns
     -------
     HuntingSpeed
     """
     speeds = speed_range(speeds_mph)
+    if judge not in ("motion", "en14363"):
+        raise ValueError(f"unknown judge {judge!r}; the judges are 'motion' (the cycle amplitudes' trend) and "
+                         "'en14363' (EN 14363's running-stability criterion)")
     if not initial_excursion > 0:
         raise ValueError(f"initial_excursion must be positive [in], got {initial_excursion}")
     if not duration_s > 0 or (window_s is not None and not 0 < window_s <= duration_s):
@@ -356,25 +409,35 @@ def hunting_speed(model, geometry, speeds_mph, *, initial_excursion: float = 0.2
     runs = run_cases(_disturbed_run, [{**base, "speed_mph": v} for v in speeds], workers=workers,
                      scheduler=scheduler, progress=progress, desc=f"{model.name} disturbed runs")
     hunting = [MotionVerdict(r["verdict"]).hunting for r in runs]
+    flagged = [r["en14363"]["status"] == "unstable" for r in runs]
+
+    def decided(r) -> bool:
+        return MotionVerdict(r["verdict"]).hunting if judge == "motion" else r["en14363"]["status"] == "unstable"
+
     crit, steps = None, []
-    k = next((i for i, h in enumerate(hunting) if h), None)
+    by_judge = hunting if judge == "motion" else flagged
+    k = next((i for i, h in enumerate(by_judge) if h), None)
     if k is not None and k > 0:
         lo, hi = speeds[k - 1], speeds[k]
         while hi - lo > xtol_mph:
             mid = 0.5 * (lo + hi)
             r = _disturbed_run({**base, "model": model, "speed_mph": mid})
-            steps.append([mid, r["verdict"]])
-            lo, hi = (lo, mid) if MotionVerdict(r["verdict"]).hunting else (mid, hi)
+            steps.append([mid, r["verdict"] if judge == "motion" else r["en14363"]["status"]])
+            lo, hi = (lo, mid) if decided(r) else (mid, hi)
         crit = 0.5 * (lo + hi)
+    first_flagged = next((v for v, f in zip(speeds, flagged) if f), None)
     inputs = {"model": model.name, "initial_excursion_in": initial_excursion, "duration_s": duration_s,
               "window_s": window_s if window_s is not None else 0.5 * duration_s, "tolerance_per_cycle": tolerance,
               "dt": dt, "xtol_mph": xtol_mph, "parameters": parameters or {}}
     method = (f"disturbed runs on a perfect track (every wheelset released from {initial_excursion:g} in), "
               f"{duration_s:g} s per speed; the judge fits log(cycle amplitude) against the cycle number over the "
-              f"final {inputs['window_s']:g} s: hunting unless the trend is below -{tolerance:g} per cycle")
+              f"final {inputs['window_s']:g} s: hunting unless the trend is below -{tolerance:g} per cycle; EN 14363 "
+              f"(sum Y and bogie-frame acceleration, band pass f0 +- 2 Hz, 100 m sliding rms) judges the same window"
+              f"; {judge} decides the hunting speed")
     return HuntingSpeed(inputs, speeds, [r["verdict"] for r in runs], [r["trend"] for r in runs],
                         [r["amplitude"] for r in runs], [r["frequency"] for r in runs], hunting,
-                        [float(min(r["envelope"], 1e300)) for r in runs], crit, steps, method)
+                        [float(min(r["envelope"], 1e300)) for r in runs], crit, steps, method,
+                        [r["en14363"] for r in runs], crit if judge == "en14363" else first_flagged, judge)
 
 
 # --- the ramping method -----------------------------------------------------------------------------------------

@@ -34,11 +34,14 @@ The search band for f0 when it is not given (2.5-20 Hz) is a railgen choice, not
 """
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal as sps
+
+from railgen.units import G_IN_S2, IN_S_PER_MPH, KG_PER_LBF_S2_PER_IN, M_PER_IN, M_S_PER_MPH, N_PER_LBF
 
 from ._checks import positive as _positive
 
@@ -46,15 +49,9 @@ __all__ = ["N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_PER_IN", "STANDARD_GRAVITY", 
            "HALF_BANDWIDTH_HZ", "StabilityQuantity", "RunningStabilityStatus", "SlidingRMS", "RunningStabilityResult",
            "sliding_rms", "stability_bandpass_sos", "stability_bandpass", "estimate_instability_frequency",
            "track_shifting_force_rms_limit", "bogie_acceleration_rms_limit", "running_stability",
-           "simulation_running_stability", "SpectralRunningStability", "bandpassed_rms_from_psd",
+           "simulation_running_stability", "track_shifting_forces", "SpectralRunningStability", "bandpassed_rms_from_psd",
            "sl_running_stability"]
 
-#: N per lbf
-N_PER_LBF = 4.4482216152605
-#: kg per (lbf s^2 / in), railgen's mass unit
-KG_PER_LBF_S2_PER_IN = N_PER_LBF / 0.0254
-#: m per in
-M_PER_IN = 0.0254
 #: m/s^2 per g
 STANDARD_GRAVITY = 9.80665
 #: sliding window [m] and its step [m] (EN 14363)
@@ -356,6 +353,8 @@ class RunningStabilityResult:
     speed_m_s : float
     unit : str
         Unit of the signal, the limit and the rms values.
+    location : str
+        Where on the vehicle the signal was taken (``wheelset 2``, ``truck 1``), when known.
     """
 
     quantity: StabilityQuantity
@@ -372,6 +371,7 @@ class RunningStabilityResult:
     filter_description: str
     speed_m_s: float
     unit: str
+    location: str = ""
 
     @property
     def ratio(self) -> float:
@@ -389,7 +389,7 @@ class RunningStabilityResult:
                 "stable": self.stable, "limit": self.limit, "max_rms": self.max_rms, "ratio": self.ratio,
                 "max_position_m": self.max_position_m, "sliding_rms": self.sliding.to_dict(), "f0_hz": self.f0_hz,
                 "f0_estimated": self.f0_estimated, "band_hz": list(self.band_hz), "filter": self.filter_description,
-                "speed_m_s": self.speed_m_s, "unit": self.unit}
+                "speed_m_s": self.speed_m_s, "unit": self.unit, "location": self.location}
 
 
 def running_stability(signal, fs: float, speed_m_s: float, *, quantity: str = "track_shifting_force",
@@ -474,11 +474,61 @@ def running_stability(signal, fs: float, speed_m_s: float, *, quantity: str = "t
                                   unit)
 
 
-def simulation_running_stability(model, simulation, truck: int = 1, *, f0_hz=None) -> "RunningStabilityResult":
-    """The EN 14363 simplified criterion on a railgen time simulation: the lateral acceleration of truck
-    ``truck``'s frame (its lateral rate state differentiated in time), converted to m/s^2, band-passed around the
-    instability frequency and slid over 100 m at the simulation's speed, against the limit of the bogie's mass
-    (the truck frame's and its wheelsets' lateral masses from the model's mass matrix, found by their roles).
+def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
+    """EN 14363's track shifting force sum Y of every wheelset along a railgen simulation [N].
+
+    The model's generated ``wheel_rail_forces`` (the rails' lateral force on each wheelset in the track plane: both
+    wheels' creep forces and the lateral components of their normal forces, A.6.1 without its inertia and
+    suspension terms) at every saved state, with the track input the integration read and the simulation's
+    parameters; sum Y is the force on the track, its negative, converted from lbf.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    simulation : railgen.solvers.simulate.Simulation
+        A run at one speed, with its track input (``simulation.track``).
+    geometry : numpy.ndarray
+        The wheel/rail table the simulation ran on.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (len(simulation.t), n_axles), front wheelset first [N].
+    """
+    speed = simulation.inputs.get("speed_mph")
+    if not isinstance(speed, (int, float)):
+        raise ValueError("the simulation has no single speed (inputs['speed_mph']): a varying-speed run has none")
+    if simulation.track is None:
+        raise ValueError("the simulation carries no track input (simulation.track); rerun it with this railgen")
+    if "wheel_rail_forces" not in model.manifest["functions"]:
+        raise ValueError(f"model {model.name} has no wheel_rail_forces function; regenerate it (railgen generate)")
+    p = model.parameters(**simulation.inputs.get("parameters", {}))
+    X = np.asarray(simulation.states, dtype=float)
+    f = model.function("wheel_rail_forces").map(len(X))
+    Y = np.asarray(f(X.T, np.asarray(simulation.track, dtype=float).T, p, float(speed) * IN_S_PER_MPH,
+                     np.asarray(geometry, dtype=float)))
+    return -Y.T * N_PER_LBF
+
+
+def _uniform_rate(t) -> float:
+    t = np.asarray(t, dtype=float)
+    if len(t) < 3 or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9):
+        raise ValueError("the simulation must be sampled uniformly with at least three samples")
+    return 1.0 / (t[1] - t[0])
+
+
+def simulation_running_stability(model, simulation, truck: int = 1, *, method: str = "simplified",
+                                 geometry=None, wheelset: int | None = None, f0_hz=None,
+                                 start_s: float = 0.0) -> "RunningStabilityResult":
+    """EN 14363 running stability of a railgen time simulation, by either of the standard's methods.
+
+    ``simplified``: the lateral acceleration of truck ``truck``'s frame (its lateral rate state differentiated in
+    time), in m/s^2, band-passed around the instability frequency and slid over 100 m at the simulation's speed,
+    against the limit of the bogie's mass (the truck frame's and its wheelsets' lateral masses from the model's mass
+    matrix, found by their roles).  ``normal``: the track shifting force sum Y of each wheelset
+    (:func:`track_shifting_forces`), the same filter and window, against the limit of the axle load (the model's
+    ``axle_load`` parameter); the wheelset with the largest rms relative to its limit is reported (or
+    ``wheelset``).
 
     Parameters
     ----------
@@ -486,28 +536,55 @@ def simulation_running_stability(model, simulation, truck: int = 1, *, f0_hz=Non
     simulation : railgen.solvers.simulate.Simulation
         At one speed (``inputs["speed_mph"]``), sampled uniformly.
     truck : int
-        The truck (1 for the half carbody; 1 or 2 for the full).
+        The truck of the simplified method (1 for the half carbody; 1 or 2 for the full).
+    method : {"simplified", "normal"}
+    geometry : numpy.ndarray, optional
+        The wheel/rail table of the run (required by the normal method).
+    wheelset : int, optional
+        The normal method's wheelset (default: the worst).
     f0_hz : float, optional
         The instability frequency (default: the spectrum's peak, :func:`estimate_instability_frequency`).
+    start_s : float
+        Assess from this time on (a disturbed run's transient before it is not part of the run).
 
     Returns
     -------
     RunningStabilityResult
+        Its ``location`` names the truck or wheelset.
     """
-    roles = model.state_roles
-    rate = [k for k, r in enumerate(roles) if r.body == "truck" and r.dof == "lateral" and r.rate and
-            r.index == truck]
-    if not rate:
-        raise ValueError(f"model {model.name} has no lateral rate state of truck {truck}")
-    t = np.asarray(simulation.t, dtype=float)
-    if len(t) < 3 or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9):
-        raise ValueError("the simulation must be sampled uniformly with at least three samples")
-    acc = np.gradient(np.asarray(simulation.states)[:, rate[0]], t) * M_PER_IN          # [m/s^2]
     speed = simulation.inputs.get("speed_mph")
-    if speed is None:
+    if not isinstance(speed, (int, float)):
         raise ValueError("the simulation has no single speed (inputs['speed_mph']): a varying-speed run has none")
-    return running_stability(acc, 1.0 / (t[1] - t[0]), float(speed) * 0.44704, quantity="bogie_acceleration",
-                             bogie_mass_kg=_bogie_mass_kg(model, truck), f0_hz=f0_hz)
+    fs = _uniform_rate(simulation.t)
+    keep = np.asarray(simulation.t) >= float(start_s)
+    v = float(speed) * M_S_PER_MPH
+    if method == "simplified":
+        roles = model.state_roles
+        rate = [k for k, r in enumerate(roles) if r.body == "truck" and r.dof == "lateral" and r.rate and
+                r.index == truck]
+        if not rate:
+            raise ValueError(f"model {model.name} has no lateral rate state of truck {truck}")
+        acc = np.gradient(np.asarray(simulation.states)[:, rate[0]], simulation.t) * M_PER_IN      # [m/s^2]
+        res = running_stability(acc[keep], fs, v, quantity="bogie_acceleration",
+                                bogie_mass_kg=_bogie_mass_kg(model, truck), f0_hz=f0_hz)
+        return dataclasses.replace(res, location=f"truck {truck}")
+    if method != "normal":
+        raise ValueError(f"unknown method {method!r}; EN 14363's are 'normal' (sum Y) and 'simplified' (bogie "
+                         "frame acceleration)")
+    if geometry is None:
+        raise ValueError("the normal method (sum Y) needs the wheel/rail geometry the simulation ran on (geometry=)")
+    Y = track_shifting_forces(model, simulation, geometry)[keep]
+    p = model.parameters(**simulation.inputs.get("parameters", {}))
+    axle_load = model.parameter_of("axle_load", p=p) * N_PER_LBF
+    axles = range(1, Y.shape[1] + 1) if wheelset is None else [int(wheelset)]
+    results = []
+    for i in axles:
+        if not 1 <= i <= Y.shape[1]:
+            raise ValueError(f"model {model.name} has wheelsets 1-{Y.shape[1]}, not {i}")
+        r = running_stability(Y[:, i - 1], fs, v, quantity="track_shifting_force", axle_load_n=axle_load,
+                              f0_hz=f0_hz)
+        results.append(dataclasses.replace(r, location=f"wheelset {i}"))
+    return max(results, key=lambda r: r.ratio)
 
 
 def _bogie_mass_kg(model, truck: int) -> float:
@@ -597,7 +674,7 @@ def sl_running_stability(model, result, truck: int = 1, *, f0_hz=None) -> Spectr
     if key not in result.acceleration_psd_g:
         raise ValueError(f"the SL result has no lateral acceleration of {key}; it has "
                          f"{', '.join(result.acceleration_psd_g)}")
-    g = 386.4 * M_PER_IN                                       # railgen's g [m/s^2]
+    g = G_IN_S2 * M_PER_IN                                     # railgen's g [m/s^2]
     f = np.asarray(result.frequencies_hz)
     psd = np.asarray(result.acceleration_psd_g[key]) * g ** 2
     if f0_hz is None:                    # the spectrum's peak in the search band, as the trace route's estimate

@@ -43,6 +43,9 @@ class Simulation:
     speeds_mph : numpy.ndarray or None
         The speed at each saved sample [mph] of a run at a varying speed (:func:`simulate_varying_speed`); None
         for a run at one speed (``inputs["speed_mph"]``).
+    track : numpy.ndarray or None
+        The track input at each saved sample, shape (len(t), 2 n_axles): the alignment at each axle, then its rate
+        (the model's ``u`` [in, in/s]), as the integration read it.
     """
 
     inputs: dict
@@ -52,9 +55,10 @@ class Simulation:
     state_names: list = field(default_factory=list)
     stuck_fraction: float | None = 0.0
     speeds_mph: np.ndarray | None = field(default=None, repr=False)
+    track: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z", "speeds_mph")}
+        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z", "speeds_mph", "track")}
         return d
 
 
@@ -449,8 +453,10 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
     inputs = {"model": model.name, "speed_mph": speed_mph, "track_class": None if cls is None else cls.number,
               "track": None if cls is None else cls.label,
               "duration_s": duration_s,
-              "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method}
-    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, _stuck_share(model, S))
+              "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method,
+              "parameters": dict(parameters or {})}
+    return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, _stuck_share(model, S),
+                      track=Uall[:, ::4][:, keep].T)
 
 
 def _initial_state(model, x0) -> np.ndarray:
@@ -544,9 +550,9 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
     inputs = {"model": model.name, "speed_mph": "varying", "speed_range_mph": [float(v_steps.min()),
                                                                                 float(v_steps.max())],
               "track_class": None, "duration_s": duration_s, "dt": dt, "flange_clearance": flange_clearance,
-              "method": "rk4"}
+              "method": "rk4", "parameters": dict(parameters or {})}
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, _stuck_share(model, S),
-                      np.append(v_steps, v_steps[-1])[keep])
+                      np.append(v_steps, v_steps[-1])[keep], track=np.zeros((len(t[keep]), 2 * m)))
 
 
 def profile_pair_table(model, wheel, rail, gauge_mm=None, rolling_radius_mm=None) -> np.ndarray:

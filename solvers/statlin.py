@@ -18,6 +18,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from railgen.units import G_IN_S2
+
 from .describing import (DENSITIES, Density, coulomb_gain, deadband_force, deadband_gain, describing_gain,
                          hardening_force, hardening_gain, speed_blend_weight, trapezoidal_deadband_gain,
                          trapezoidal_hardening_table)
@@ -37,7 +39,7 @@ __all__ = ["StatlinResult", "EquivalentLinearization", "StatisticalLinearization
 #: :func:`railgen.solvers.describing.register_density` is accepted too
 PDFS = ("gaussian", "trapezoidal", "trapezoidal_gaussian")
 
-G = 386.4                     # in/s^2
+G = G_IN_S2                   # in/s^2, the thesis's g
 _GEOMETRY_ORDER = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
 _TABLE_INDEX = {g: GAIN_COLUMNS.index(c) for g, c in zip(_GEOMETRY_ORDER, ("lambda", "k_phi", "k_g", "k_delta1",
                                                                             "k_delta2"))}

@@ -14,6 +14,8 @@ from importlib import resources
 
 import numpy as np
 
+from railgen.units import IN_S_PER_MPH
+
 __all__ = ["TrackClass", "track_class", "TRACK_CLASSES", "alignment_psd", "alignment_variance", "OMEGA_C",
            "OMEGA_A", "MPH", "AlignmentRealization", "synthesize_alignment", "spatial_psd", "axle_inputs",
            "SpectrumTrack", "track_input", "TRACK_SPECS"]
@@ -22,7 +24,7 @@ __all__ = ["TrackClass", "track_class", "TRACK_CLASSES", "alignment_psd", "align
 OMEGA_C = 0.2513
 OMEGA_A = 0.0317
 #: in/s per mph
-MPH = 17.6
+MPH = IN_S_PER_MPH
 
 
 @dataclass(frozen=True)

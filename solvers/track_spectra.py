@@ -41,14 +41,14 @@ from pathlib import Path
 
 import numpy as np
 
+from railgen.units import M_PER_IN
+
 from ._checks import positive as _positive
 
 __all__ = ["M_PER_IN", "IN_PER_M", "ERRI_LEVELS", "QUANTITIES", "erri_parameters", "RationalPSD", "TabulatedPSD",
            "TrackSpectrum", "erri_spectrum", "psd_table_spectrum", "SpatialPSDEstimate", "MeasuredTrack",
            "measured_track", "TrackRealization", "synthesize", "cross_level_height", "cross_level_angle"]
 
-#: metres per inch (railgen's internal length unit is the inch)
-M_PER_IN = 0.0254
 #: inches per metre
 IN_PER_M = 1.0 / M_PER_IN
 #: the two irregularity levels of ERRI B176

@@ -191,6 +191,29 @@ def test_the_reported_60_mph_run_is_a_limit_cycle_not_a_decay():
     assert amp == pytest.approx(h.amplitude_in[1], rel=2e-3)
 
 
+def test_en14363_is_a_judge_of_the_hunting_study():
+    """EN 14363 judges every disturbed run of the scan beside the motion judge (SDP40 half carbody, Heumann):
+    at 30 mph the motion decays and both methods pass; at 80 mph the vehicle hunts in a large limit cycle and the
+    criterion flags it.  Bisected by EN 14363 (``judge="en14363"``), the speed where it first flags lies above the
+    motion judge's hunting speed: the criterion is a limit on the rms of sum Y and of the frame acceleration, and a
+    small limit cycle (0.13 in at 45 mph) stays under it.  Each bisection run EN 14363 flags is one the motion
+    judge calls hunting."""
+    m = load_model("sdp40_half_thesis")
+    table, _ = geometry_from_spec(m, "heumann")
+    h = hunting_speed(m, table, [30.0, 80.0], duration_s=30.0, xtol_mph=10.0, judge="en14363")
+    assert [e["status"] for e in h.en14363] == ["stable", "unstable"]
+    assert h.verdicts == ["decaying", "limit_cycle"]
+    assert h.en14363[1]["ratio"] > 1.0 > 0.01 > h.en14363[0]["ratio"]
+    assert "EN 14363" in h.en14363[1]["criterion"] and h.en14363[1]["location"]
+    assert 30.0 < h.hunting_speed_mph == h.en14363_speed_mph < 80.0 and h.judge == "en14363"
+    motion = hunting_speed(m, table, [30.0, 80.0], duration_s=30.0, xtol_mph=10.0)
+    assert motion.hunting_speed_mph < h.hunting_speed_mph
+    assert motion.en14363_speed_mph == 80.0                 # by the motion judge: EN's lowest scanned flag
+    assert [r["en14363"] for r in h.table] == ["stable", "unstable"]
+    with pytest.raises(ValueError, match="unknown judge 'amplitude'"):
+        hunting_speed(m, table, [30.0, 80.0], judge="amplitude")
+
+
 def test_ramp_input_errors():
     m = load_model("sdp40_half_thesis")
     table = linear_geometry_table(m, 0.1, 2.5, 0.04)
