@@ -1,6 +1,6 @@
 """sympy -> CasADi SX: a memoised tree walker.
 
-Every sympy node is converted once (shared subexpressions stay shared in the SX graph).  Supported: numbers,
+Every sympy node is converted once (shared subexpressions stay shared in the SX graph).  Supported: numbers (and pi, E),
 symbols (looked up in a mapping), Add, Mul, Pow, the trigonometric and exponential functions, Abs, sign, Max, Min,
 Piecewise (nested ``if_else``), relationals and boolean And/Or/Not.  Anything else is an error naming the node, never
 a silent fallback.
@@ -71,6 +71,8 @@ def _node(e, walk, mapping):
     if e.is_Number:
         if e is sp.nan or e.is_infinite:
             raise CodegenError(f"non-finite number {e} in an expression")
+        return float(e)
+    if isinstance(e, sp.NumberSymbol):                 # pi, E, ...
         return float(e)
     if e is sp.true or e is sp.S.true:
         return 1.0

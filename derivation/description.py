@@ -34,7 +34,7 @@ DIMENSIONS = {
     "mass": (1, -1, 2), "inertia": (1, 1, 2), "moment": (1, 1, 0),
     "lateral_stiffness": (1, -1, 0), "angular_stiffness": (1, 1, 0),
     "lateral_damping": (1, -1, 1), "angular_damping": (1, 1, 1),
-    "force_length": (1, 1, 0), "force_length2": (1, 2, 0),
+    "force_length": (1, 1, 0), "force_length2": (1, 2, 0), "inverse_speed": (0, -1, 1),
 }
 
 #: element kinds: their parameters and each parameter's dimension for a lateral (angular) element
@@ -225,7 +225,12 @@ _TRUCK_ROLES = {"mass": "mass", "roll_inertia": "inertia", "yaw_inertia": "inert
 _WHEELSET_ROLES = {"mass": "mass", "yaw_inertia": "inertia", "spin_inertia": "inertia", "axle_load": "force",
                    "half_gauge": "length", "rolling_radius": "length", "nominal_contact_angle": "angle",
                    "f11": "force", "f12": "force_length", "f22": "force_length2", "f33": "force",
-                   "friction": "dimensionless", "flange_clearance": "length"}
+                   "friction": "dimensionless", "flange_clearance": "length",
+                   # Polach's creep law (optional; derivation/creep.py): reduction factors, falling friction
+                   "polach_k_A": "dimensionless", "polach_k_S": "dimensionless", "polach_A": "dimensionless",
+                   "polach_B": "inverse_speed"}
+#: the optional [wheelset] entries
+_WHEELSET_OPTIONAL = ("flange_clearance", "polach_k_A", "polach_k_S", "polach_A", "polach_B")
 
 
 def _table(raw: dict, key: str, source: str) -> dict:
@@ -288,7 +293,7 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
     truck["centres"] = _check_positions(truck_raw.get("centres"), params_raw, source, "truck.centres", dims)
     truck["axles"] = _check_positions(truck_raw.get("axles"), params_raw, source, "truck.axles", dims)
     wheelset = _check_roles(_table(raw, "wheelset", source), _WHEELSET_ROLES, params_raw, dims, source, "wheelset",
-                            optional=("flange_clearance",))
+                            optional=_WHEELSET_OPTIONAL)
 
     elements = []
     names = set()
@@ -383,7 +388,8 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
         vals = parameters[pname] if isinstance(parameters[pname], tuple) else (parameters[pname],)
         if d in ("mass", "inertia") and any(v <= 0 for v in vals):
             raise DescriptionError(source, f"parameters.{pname}", f"a {d} must be positive, got {value!r}")
-        if d in ("lateral_stiffness", "angular_stiffness", "lateral_damping", "angular_damping", "force_length2") \
+        if d in ("lateral_stiffness", "angular_stiffness", "lateral_damping", "angular_damping", "force_length2",
+                 "inverse_speed") \
                 and any(v < 0 for v in vals):
             raise DescriptionError(source, f"parameters.{pname}", f"a {d.replace('_', ' ')} cannot be negative")
     level = vehicle.get("level", "thesis")

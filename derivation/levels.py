@@ -18,11 +18,11 @@ import sympy as sp
 
 from . import contact as ct
 from .creep import creep_law as _creep_law
-from .creep import kalker_linear, saturated_forces
+from .creep import kalker_linear, polach_forces, polach_friction, saturated_forces, slip_norm
 from .kinematics import reduced_creepages
 from .ordering import drop_nonlinear_kinematics, leading_order
 from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETRY, I_wx, I_wy, L_A, M, f11, f12,
-                      f22, f33, Delta, Delta_1, Delta_2, Delta_3, Delta_4,
+                      f22, f33, k_A, k_S, A_mu, B_mu, V, Delta, Delta_1, Delta_2, Delta_3, Delta_4,
                       Delta_L, Delta_N, Delta_psi, F_Lx, F_Ly, F_Rx, F_Ry, F_susp_y, M_Lz, M_Rz, M_susp_z, a, a1,
                       delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, r0, r_L, r_m, r_R, s_L, s_R, y, y_r,
                       y_rdot, ydot)
@@ -147,7 +147,7 @@ class WheelsetEquations:
         ``{"u_L": expr, "u_psi": expr}`` at the conical level (A.8.23, A.8.24), else empty: the terms of the
         residuals in y_r, ydot_r, moved to the right-hand side.
     creep_law : str
-        ``linear_kalker`` (every level below ``general`` has it built in) or ``heuristic_saturation``.
+        ``linear_kalker`` (every level below ``general`` has it built in), ``heuristic_saturation`` or ``polach``.
     creep_forces : dict
         At the ``general`` level with a creep law: creep force symbol -> its expression in the motion and geometry
         (creepages A.7.10-A.7.11; for the saturation, normal loads from A.4.5-A.4.6).  Empty otherwise.
@@ -392,18 +392,36 @@ def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:
 def general_creep_forces(law: str) -> dict:
     """Creep forces of the general level under a creep law, from the creepages of A.7.10-A.7.11.
 
-    ``linear_kalker``: A.8.1-A.8.3.  ``heuristic_saturation``: the same forces limited by mu N (A.9.4-A.9.6) with the
-    static normal loads N = n / cos(inclination) of A.4.5, A.4.6.
+    Parameters
+    ----------
+    law : {"linear_kalker", "heuristic_saturation", "polach"}
+        ``linear_kalker``: A.8.1-A.8.3.  ``heuristic_saturation``: the same forces limited by mu N (A.9.4-A.9.6)
+        with the static normal loads N = n / cos(inclination) of A.4.5, A.4.6.  ``polach``: the same forces
+        limited by Polach's method (:func:`railgen.derivation.creep.polach_forces`) with the same normal loads, the
+        reduction factors ``k_A``, ``k_S`` and the friction mu_0 ((1 - A) exp(-B w) + A) (symbols ``mu``,
+        ``A_mu``, ``B_mu``) at each wheel's slip velocity w = V |xi| of its translational creepages
+        (:func:`railgen.derivation.creep.slip_norm`; spin excluded, as Polach's w = V s).
+
+    Returns
+    -------
+    dict
+        Creep force symbol (F'_Lx, ..., M'_Rz) -> expression; the spin moments are linear under every law.
     """
     law_ = _creep_law(law)
-    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=False))
+    xi = reduced_creepages(small_contact_angles=False)
+    forces = _linear_creep_forces(xi)
     if not law_.saturated:
         return forces
     n_L, n_R = general_equations().normal_load_static
     N = {"L": n_L / sp.cos(ct.gamma_L), "R": n_R / sp.cos(ct.gamma_R)}
     out = dict(forces)
     for side, (fx, fy) in (("L", (F_Lx, F_Ly)), ("R", (F_Rx, F_Ry))):
-        out[fx], out[fy] = saturated_forces(forces[fx], forces[fy], mu * N[side])
+        if law_.name == "polach":
+            w = V * slip_norm(xi[f"xi_x{side}"], xi[f"xi_y{side}"])
+            mu_w = polach_friction(mu, w, A_mu, B_mu)
+            out[fx], out[fy] = polach_forces(forces[fx], forces[fy], mu_w * N[side], k_A, k_S)
+        else:
+            out[fx], out[fy] = saturated_forces(forces[fx], forces[fy], mu * N[side])
     return out
 
 
@@ -415,8 +433,9 @@ def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
     name : str
         One of ``general``, ``linear_creep``, ``thesis``, ``small_angle``, ``linear_profile``, ``conical``.
     creep_law : str, optional
-        At the ``general`` level, ``linear_kalker`` or ``heuristic_saturation`` fills ``creep_forces`` (the
-        equations keep the force symbols); the levels below have linear creep built in.
+        At the ``general`` level, ``linear_kalker``, ``heuristic_saturation`` or ``polach`` fills ``creep_forces``
+        (the equations keep the force symbols); the levels below have linear creep built in and refuse the
+        others.
 
     Returns
     -------

@@ -23,6 +23,7 @@ from functools import lru_cache
 import sympy as sp
 
 from railgen.contract import GEOMETRY_COLUMNS, StateRole
+from railgen.models import creep_law_suffix
 
 from .description import SPACED_DIRECTIONS, VehicleDescription, VehicleVariant
 
@@ -179,6 +180,11 @@ def _input_name(element, body_a: _Body, body_b: _Body, axle: int | None) -> tupl
     return f"{element.name}_{index}", element.kind == "coulomb"
 
 
+#: Polach's parameters: derivation symbol -> (optional [wheelset] entry naming a parameter, value without one); the
+#: defaults are Polach's 1999 method (no reduction of the initial slope, friction constant at mu_0)
+POLACH_ROLES = {S.k_A: ("polach_k_A", 1), S.k_S: ("polach_k_S", 1), S.A_mu: ("polach_A", 1),
+                S.B_mu: ("polach_B", 0)}
+
 #: constants of the linear-profile levels (A.8.17, A.8.20), read from the description's parameters by these names
 PROFILE_CONSTANTS = {S.lam: "lambda", S.Delta: "Delta", S.a1: "a1"}
 
@@ -209,8 +215,11 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         level (odd geometric functions only, A.8.12); other levels assemble the nonlinear form and leave
         ``eqlin_residuals`` empty.  The linear-profile levels read their constants from parameters named
         ``lambda``, ``Delta`` and ``a1``.
-    creep_law : {"linear_kalker", "heuristic_saturation"}
-        Creep law of the ``general`` level (A.8.1-A.8.3 or A.9); the other levels have linear creep built in.
+    creep_law : {"linear_kalker", "heuristic_saturation", "polach"}
+        Creep law of the ``general`` level (A.8.1-A.8.3, A.9 or Polach's method); the other levels have linear
+        creep built in.  Polach's parameters are the [wheelset] entries ``polach_k_A``, ``polach_k_S``,
+        ``polach_A``, ``polach_B`` (names of parameters) where the description has them, else k_A = k_S = 1,
+        A = 1, B = 0 (Polach 1999: no reduction, constant friction); ``friction`` is mu_0.
 
     Returns
     -------
@@ -412,6 +421,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     S.r0: scope[d.wheelset["rolling_radius"]], S.f11: scope[d.wheelset["f11"]],
                     S.f12: scope[d.wheelset["f12"]], S.f22: scope[d.wheelset["f22"]],
                     S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]],
+                    **{sym: scope[d.wheelset[role]] if role in d.wheelset else sp.Integer(default)
+                       for sym, (role, default) in POLACH_ROLES.items()},
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
     residuals, eqlin, mixed_residuals = [], [], []
     ws_eq, ws_mixed = {}, {}
@@ -473,7 +484,7 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                        "nominal_contact_angle": [str(axle_param(w["nominal_contact_angle"], i)) for i in axles]}
     if "flange_clearance" in w:
         parameter_roles["flange_clearance"] = w["flange_clearance"]
-    model_name = f"{d.name}_{variant}_{level}" + ("_saturated" if creep_law == "heuristic_saturation" else "")
+    model_name = f"{d.name}_{variant}_{level}" + creep_law_suffix(creep_law)
     return VehicleModel(name=model_name, description=d, variant=variant, level=level, coordinates=coords,
                         coordinate_names=names, rates=rates, accelerations=accels, track=track,
                         track_rates=track_rates, delays=delays, parameters=parameters, parameter_values=values,
@@ -517,7 +528,7 @@ def _wheel_rail_elements(residuals, geometry_of: dict, excursion: dict, motion: 
     owner_of = {g: i for i, gs in geometry_of.items() for g in gs}
     terms_of = {i: {} for i in geometry_of}
     for j, r in enumerate(residuals):
-        for term in sp.Add.make_args(sp.expand(r)):
+        for term in sp.Add.make_args(_expand_keeping_piecewise(r)):
             owners = {owner_of[g] for g in term.free_symbols if g in owner_of}
             if len(owners) > 1:
                 raise ValueError(f"the term {term} of {row_names[j]} couples the geometry of wheelsets "
@@ -564,6 +575,22 @@ def _wheel_rail_elements(residuals, geometry_of: dict, excursion: dict, motion: 
                          "gains": [str(g_syms[(j, c)]) for j in rows for c, _ in channels],
                          "constants": [str(g_syms[(j, None)]) for j in rows]})
     return elements, inputs, gains, out_res
+
+
+def _expand_keeping_piecewise(expr: sp.Expr) -> sp.Expr:
+    """``sp.expand(expr)`` with every Piecewise kept whole (a placeholder while expanding).
+
+    Splitting a residual into its additive terms needs no expansion inside a Piecewise (a saturated creep force's
+    factor, the only Piecewise in the wheel/rail terms); multiplying out its creep forces' squares there took most of
+    the generation of a nonlinear creep law (minutes for Polach's).  Without a Piecewise this is ``sp.expand``.
+    """
+    expr = sp.sympify(expr)
+    pieces = expr.atoms(sp.Piecewise)
+    if not pieces:
+        return sp.expand(expr)
+    hide = {pw: sp.Dummy(f"pw{k}") for k, pw in enumerate(pieces)}
+    out = sp.expand(expr.xreplace(hide))
+    return out.xreplace({d: pw for pw, d in hide.items()})
 
 
 def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):

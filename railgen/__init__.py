@@ -7,7 +7,8 @@ commands never pay for sympy:
 * :data:`LEVELS`, :func:`level` -- the levels and their assumptions;
 * :func:`diff_levels` -- the terms two levels differ by;
 * :func:`format_equations` -- a level's equations as text, LaTeX or Markdown;
-* :data:`CREEP_LAWS`, :func:`saturated_forces_numeric` -- the creep laws of A.8 and A.9;
+* :data:`CREEP_LAWS`, :func:`saturated_forces_numeric`, :func:`polach_forces_numeric` -- the creep laws of A.8
+  and A.9, and Polach's;
 * :func:`load_model` -- a generated CasADi model (refusing a stale one);
 * :func:`statlin`, :func:`stability_sweep`, :func:`least_damped_mode` -- statistical linearization (Chapter 4)
   and eigen-stability; :class:`SLStatus`, :func:`solve_fixed_point`, :func:`follow_branch` (the SL condition as a
@@ -40,6 +41,7 @@ _EXPORTS = {
     "format_equations": "railgen.derivation.compare",
     "CREEP_LAWS": "railgen.derivation.creep",
     "saturated_forces_numeric": "railgen.derivation.creep",
+    "polach_forces_numeric": "railgen.derivation.creep",
     # vehicle descriptions and generated models
     "load_description": "railgen.derivation.description",
     "builtin_description": "railgen.derivation.description",

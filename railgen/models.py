@@ -19,7 +19,7 @@ from .contract import StateRole, cache_dir, description_hash, models_cache_dir
 
 __all__ = ["ModelError", "StaleModelError", "GeneratedModel", "generated_dir", "list_models", "load_model",
            "compile_function", "model_search_path", "builtin_description_raw",
-           "derivation_sources_hash", "model_key", "BUILTIN_VEHICLES", "default_model_name"]
+           "derivation_sources_hash", "model_key", "BUILTIN_VEHICLES", "default_model_name", "creep_law_suffix"]
 
 #: the built-in vehicles: name -> their description in the package data
 BUILTIN_VEHICLES = {"sdp40": "railgen/data/sdp40.toml", "coach": "railgen/data/coach.toml"}
@@ -74,9 +74,19 @@ def builtin_description_raw(name: str) -> dict:
     return tomllib.loads(text)
 
 
-def default_model_name(variant: str, level: str = "thesis", vehicle: str = "sdp40") -> str:
-    """Name of a model folder: ``<vehicle>_<half|full>_<level>``."""
-    return f"{vehicle}_{variant}_{level}"
+def creep_law_suffix(creep_law: str = "linear_kalker") -> str:
+    """What a creep law adds to a model's name: nothing for ``linear_kalker``, ``_saturated`` for
+    ``heuristic_saturation``, ``_<creep law>`` for any other (``_polach``)."""
+    if creep_law == "linear_kalker":
+        return ""
+    return "_saturated" if creep_law == "heuristic_saturation" else f"_{creep_law}"
+
+
+def default_model_name(variant: str, level: str = "thesis", vehicle: str = "sdp40",
+                       creep_law: str = "linear_kalker") -> str:
+    """Name of a model folder: ``<vehicle>_<half|full>_<level>`` and the creep law's suffix
+    (:func:`creep_law_suffix`)."""
+    return f"{vehicle}_{variant}_{level}{creep_law_suffix(creep_law)}"
 
 
 def _casadi():

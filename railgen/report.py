@@ -344,8 +344,8 @@ def reproduce(out, *, quick: bool = False, workers=None, scheduler=None, progres
     W.h("Simplification levels compared")
     if quick:
         W.p("The quick report compares two levels with linear creep, without their SL; the full report has the "
-            "general and linear-creep levels too, the saturated creep law (its general-level model takes a minute "
-            "and a half to generate) and the SL per level.")
+            "general and linear-creep levels too, the saturated creep law (whose SL takes minutes) and the SL per "
+            "level.")
     # the SL per level (minutes for saturated creep) and the saturated creep law: the full report
     lv = S.levels_study("linear:0.05,0.6,0.012",
                         ("thesis", "small_angle") if quick else ("general", "linear_creep", "thesis", "small_angle"),

@@ -63,5 +63,5 @@ def test_symbolic_and_numeric_saturation_agree():
 def test_bad_input_is_named():
     with pytest.raises(ValueError, match="mu_N"):
         saturated_forces_numeric(1.0, 1.0, 0.0)
-    with pytest.raises(ValueError, match="known creep laws: linear_kalker, heuristic_saturation"):
-        creep_law("polach")
+    with pytest.raises(ValueError, match="known creep laws: linear_kalker, heuristic_saturation, polach"):
+        creep_law("fastsim")

@@ -44,8 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--level", help="wheelset equation level (default: the description's, thesis)")
     g.add_argument("--out", help="output folder (default: the user cache; the package's models are never "
                    "overwritten)")
-    g.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default) or heuristic_saturation "
-                   "(A.9; level general only)")
+    g.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default), heuristic_saturation "
+                   "(A.9) or polach (Polach 1999/2005); the last two at level general only")
     g.add_argument("--check", action="store_true", help="check that the generated models are up to date "
                    "(exit 1 and name the stale ones)")
     g.set_defaults(func=_cmd_generate)

@@ -65,7 +65,7 @@ def model_for(vehicle: str, carbody: str | None = None, level: str | None = None
     description file's models (identified by the file's content), are generated into the user cache when there is
     none yet (or only a stale one).
     """
-    from ..models import BUILTIN_VEHICLES, ModelError, load_model
+    from ..models import BUILTIN_VEHICLES, ModelError, creep_law_suffix, load_model
     from ..contract import models_cache_dir
 
     if vehicle in ("half", "full"):
@@ -73,7 +73,7 @@ def model_for(vehicle: str, carbody: str | None = None, level: str | None = None
     carbody = carbody or "half"
     if carbody not in ("half", "full"):
         raise CLIError(f"--carbody {carbody!r}: use half or full")
-    suffix = "_saturated" if creep_law == "heuristic_saturation" else ""
+    suffix = creep_law_suffix(creep_law)
     if vehicle in BUILTIN_VEHICLES:
         from ..derivation.description import builtin_description
         name = f"{vehicle}_{carbody}_{level or 'thesis'}{suffix}"
@@ -258,8 +258,8 @@ def add_case_options(p, speed: bool):
                    "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
     p.add_argument("--level", help="wheelset equation level (default thesis): general, linear_creep, thesis, "
                    "small_angle, linear_profile or conical (generated into the user cache when needed)")
-    p.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default) or heuristic_saturation "
-                   "(level general)")
+    p.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default), heuristic_saturation "
+                   "or polach (level general)")
     p.add_argument("--route", choices=("tables", "elements"),
                    help="how the equivalent gains are made: tables (the thesis level's describing functions; its "
                    "default) or elements (Gaussian gains of the generated wheel/rail elements by quadrature; every "

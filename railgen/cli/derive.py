@@ -73,6 +73,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
             else:
                 print(f"{m['model']}: up to date")
         return 1 if stale else 0
+    from ..derivation.creep import CREEP_LAWS
     from ..derivation.generate import generate
     from ..derivation.levels import LEVELS
 
@@ -80,8 +81,8 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         raise CLIError(f"unknown level {args.level!r}; known levels: {', '.join(LEVELS)}")
     description, variants = vehicle_choice(args.vehicle, args.carbody)
     t0 = time.perf_counter()
-    if args.creep_law not in ("linear_kalker", "heuristic_saturation"):
-        raise CLIError(f"unknown creep law {args.creep_law!r}; known creep laws: linear_kalker, heuristic_saturation")
+    if args.creep_law not in CREEP_LAWS:
+        raise CLIError(f"unknown creep law {args.creep_law!r}; known creep laws: {', '.join(CREEP_LAWS)}")
     out = Path(args.out) if args.out else models_cache_dir()
     try:
         folders = generate(description, variants, args.level, out, creep_law=args.creep_law)

@@ -93,7 +93,8 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     geometry_spec : str
         A geometry for every model (``conical:``, ``linear:``, ``heumann``, a CSV file, or ``pair:``).
     levels, creep_laws
-        The saturated creep law applies to the ``general`` level only (the other levels are linear in creep).
+        The nonlinear creep laws (``heuristic_saturation``, ``polach``) apply to the ``general`` level only (the
+        other levels are linear in creep).
         A description without the linear-profile constants (``lambda``, ``Delta``, ``a1``) gets them from the
         geometry for the ``linear_profile`` and ``conical`` levels (:func:`profile_constants` at
         ``profile_sigma``; the values are in the study's inputs).
@@ -117,7 +118,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     from railgen.derivation.compare import diff_levels
     from railgen.derivation.description import default_description, parse_description
     from railgen.derivation.generate import generate
-    from railgen.models import ModelError, load_model
+    from railgen.models import ModelError, creep_law_suffix, load_model
     from railgen.solvers.statlin import statlin
     from railgen.solvers.sweep import stability_sweep
 
@@ -128,7 +129,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     combos = [(lv, cl) for lv in levels for cl in (creep_laws if lv == "general" else ("linear_kalker",))]
 
     def model_of(desc, lv, cl):
-        name = f"{desc.name}_half_{lv}" + ("_saturated" if cl == "heuristic_saturation" else "")
+        name = f"{desc.name}_half_{lv}" + creep_law_suffix(cl)
         try:
             m = load_model(name, folder=folder)
             if m.manifest["description_hash"] == desc.text_hash:
@@ -165,7 +166,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
                              scheduler=scheduler, progress=progress)
         d = diff_levels(lv, "thesis") if lv != "thesis" else None
         count = lambda side: sum(len(v) for v in side.values())  # noqa: E731
-        label_m = f"{lv}" + (" (saturated creep)" if cl == "heuristic_saturation" else "")
+        label_m = lv + {"linear_kalker": "", "heuristic_saturation": " (saturated creep)"}.get(cl, f" ({cl} creep)")
         s = {"level": lv, "creep_law": cl, "model": m.name, "hunting_speed_mph": hunt.hunting_speed_mph,
              "linear_critical_speed_mph": crit,
              "terms_not_in_thesis": count(d.only_first) if d else 0,
