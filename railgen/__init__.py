@@ -22,6 +22,13 @@ commands never pay for sympy:
   simulation (ramping method, disturbed runs); :func:`shoot`, :func:`orbit_branch` -- periodic orbits by shooting;
 * :func:`read_profile`, :func:`contact_geometry`, :func:`geometry_table`, :func:`conicity_report` -- wheel/rail
   contact geometry from profile curves and the EN 15302 equivalent conicity;
+* :func:`in_units` -- a result's record in SI or US units, each number with its unit; :func:`track_input` -- FRA
+  classes, the ERRI B176 spectra (:func:`erri_spectrum`), a PSD table (:func:`psd_table_spectrum`) or a measured
+  track (:func:`measured_track`) as the track input;
+* EN 14363 running stability (:func:`running_stability`, :func:`simulation_running_stability`,
+  :func:`sl_running_stability`, :func:`track_shifting_forces`), EN 12299 and Sperling ride comfort
+  (:func:`lateral_comfort_index`, :func:`lateral_comfort_index_from_psd`, :func:`sperling_from_psd`,
+  :func:`sl_ride_comfort`, :func:`simulation_ride_comfort`), and both at once (:func:`assess_standards`);
 * the studies of Chapter 6 (:func:`speed_sweep`, :func:`profile_comparison`, ...), :func:`run_cases` (local or Dask
   parallel cases) and :func:`reproduce` (the report of ``railgen reproduce``).
 """
@@ -109,6 +116,24 @@ _EXPORTS = {
     "orbit_branch": "railgen.solvers.periodic",
     "run_cases": "railgen.solvers.parallel",
     "reproduce": "railgen.report",
+    # units at the face; European track spectra and standards (EN 14363, EN 12299, Sperling)
+    "in_units": "railgen.units",
+    "track_input": "railgen.solvers.track",
+    "erri_spectrum": "railgen.solvers.track_spectra",
+    "psd_table_spectrum": "railgen.solvers.track_spectra",
+    "measured_track": "railgen.solvers.track_spectra",
+    "running_stability": "railgen.solvers.running_stability",
+    "simulation_running_stability": "railgen.solvers.running_stability",
+    "sl_running_stability": "railgen.solvers.running_stability",
+    "track_shifting_forces": "railgen.solvers.running_stability",
+    "RunningStabilityStatus": "railgen.solvers.running_stability",
+    "lateral_comfort_index": "railgen.solvers.comfort",
+    "lateral_comfort_index_from_psd": "railgen.solvers.comfort",
+    "sperling_from_psd": "railgen.solvers.comfort",
+    "sl_ride_comfort": "railgen.solvers.ride_comfort",
+    "simulation_ride_comfort": "railgen.solvers.ride_comfort",
+    "assess_standards": "railgen.studies.standards",
+    "StandardsAssessment": "railgen.studies.standards",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

@@ -639,7 +639,7 @@ class SpectralRunningStability:
 def bandpassed_rms_from_psd(f_hz, psd, f0_hz: float, *, half_width_hz: float = HALF_BANDWIDTH_HZ,
                             filter_order: int = _DEFAULT_ORDER, fs: float = 1000.0) -> float:
     """The rms of a stationary signal of one-sided PSD ``psd`` [unit^2/Hz] at ``f_hz`` after the band pass of
-    :func:`stability_bandpass_sos` (designed at ``fs``, well above the band): sqrt(int |H(f)|^2 S(f) df)
+    :func:`stability_bandpass_sos` (designed at ``fs``, well above the band): ``sqrt(int abs(H(f))^2 S(f) df)``
     (trapezoidal rule on the given frequencies)."""
     f = np.asarray(f_hz, dtype=float)
     S = np.asarray(psd, dtype=float)

@@ -149,6 +149,16 @@ def track_input(spec):
     its alignment's Welch spectrum, :func:`railgen.solvers.track_spectra.measured_track`).  A TrackClass or
     SpectrumTrack passes through.
 
+    Parameters
+    ----------
+    spec : str, int, TrackClass or SpectrumTrack
+        The specification (what ``--track`` takes).
+
+    Returns
+    -------
+    TrackClass or SpectrumTrack
+        Either gives the alignment's temporal PSD at a speed (SL) and realizations (simulation).
+
     Raises
     ------
     ValueError

@@ -93,7 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     si.add_argument("--dt", type=float, default=0.002, help="RK4 step [s], halved on the flange (default 0.002)")
     si.add_argument("--transient", type=float, default=5.0, help="seconds dropped before the statistics")
     si.add_argument("--save", help="folder for traces.npz, spectra.json, summary.json")
-    si.add_argument("--plot", help="folder for the PSD (90 % band) and PDF figures (PNG and SVG)")
+    si.add_argument("--plot", help="folder for the PSD (90 %% band) and PDF figures (PNG and SVG)")
     si.add_argument("--json", action="store_true")
     add_units_option(si)
     si.set_defaults(func=_cmd_simulate)
@@ -114,6 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_optimize_parser(sub)
     from .conicity import add_conicity_parser
     add_conicity_parser(sub)
+    from .standards import add_parser as add_assess_parser
+    add_assess_parser(sub)
 
     lv = sub.add_parser("levels", help="list the simplification levels")
     lv.set_defaults(func=_cmd_levels)
