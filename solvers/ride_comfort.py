@@ -73,15 +73,13 @@ from railgen.units import G_IN_S2, M_PER_IN, M_S_PER_MPH
 from .comfort import (ComfortIndex, SperlingIndex, block_rms, lateral_comfort_index_from_psd, sperling_from_psd,
                       sperling_from_trace, weight_trace, weighted_rms_from_psd)
 from ._checks import positive as _positive
+from .sl_response import CENTRE, coordinate_response
 from .track import MPH
-from .track import track_input as _track_input
 
 __all__ = ["CENTRE", "POINT_DEFINITION", "ride_comfort_points", "PointComfort",
            "RideComfortResult", "sl_point_psd", "sl_ride_comfort",
            "simulated_point_accelerations", "comfort_from_traces", "simulation_ride_comfort"]
 
-#: label of the carbody centre point
-CENTRE = "carbody"
 #: the definition of the points' acceleration, stored in every result
 POINT_DEFINITION = ("a(x) = y_c'' + x psi_c'': absolute lateral acceleration in track axes of the carbody point at "
                     "the height of its centre of mass, x ahead of it; no roll (-h phi_c'') and no gravity (g phi_c) "
@@ -342,54 +340,6 @@ def _check_result(model, result):
     return f
 
 
-def _sl_coordinate_response(model, result, parameters, track):
-    """(Y, omega, S_u) of the equivalent linear system at the result's gains: the coordinates' transfer functions
-    (n_freq, n_coordinates), checked against the result (matrices and acceleration PSDs)."""
-    inputs = result.inputs
-    elements = inputs.get("route") == "elements"
-    name = "eqlin_elements" if elements else "eqlin"
-    if name not in model.manifest["functions"]:
-        raise ValueError(f"model {model.name} has no {name!r}, which result.inputs['route'] needs")
-    gain_names = list(model.manifest["element_gains"]) if elements else model.gain_names
-    missing = [g for g in gain_names if g not in result.gains]
-    if missing:
-        raise ValueError(f"result.gains lacks {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''} of "
-                         f"model {model.name}")
-    g = np.array([result.gains[k] for k in gain_names])
-    p = model.parameters(**(parameters or {}))
-    V = float(inputs["speed_mph"]) * MPH
-    n, m = len(model.coordinates), len(model.manifest["inputs"]) // 2
-    big = np.asarray(model.eqlin_stacked(name)(g, p, V))
-    M, C, K, B0, B1 = (big[:, :n], big[:, n:2 * n], big[:, 2 * n:3 * n], big[:, 3 * n:3 * n + m],
-                       big[:, 3 * n + m:])
-    hint = "pass the parameters= (and track=) the SL was solved with"
-    for key, mat in (("M", M), ("C", C), ("K", K)):
-        ref = result.matrices.get(key)
-        if ref is not None and not np.allclose(mat, ref, rtol=1e-9, atol=1e-12 * max(np.abs(ref).max(), 1.0)):
-            raise ValueError(f"the model's {key} at result.gains differs from result.matrices[{key!r}]: {hint}")
-    w = 2 * np.pi * np.asarray(result.frequencies_hz, float)
-    tau = np.asarray(model.delays(p, V)).ravel()
-    e = np.exp(-1j * w[:, None] * tau[None, :])
-    jw = 1j * w[:, None]
-    A = K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * C[None]
-    Y = np.linalg.solve(A, (e @ B0.T + jw * (e @ B1.T))[..., None])[..., 0]
-    spec = track if track is not None else (inputs.get("track") or inputs.get("track_class"))
-    S = _track_input(spec).temporal_psd(w, V)                       # per rad/s
-    G = 386.4                                                        # railgen's g [in/s^2] (statlin.G)
-    roles = model.coordinate_roles
-    for k, r in enumerate(roles):
-        label = CENTRE if (r.body, r.dof) == ("carbody", "lateral") else \
-            f"truck_{r.index}" if (r.body, r.dof) == ("truck", "lateral") else None
-        if label is None or label not in result.acceleration_psd_g:
-            continue
-        mine = 2 * np.pi * np.abs(w**2 * Y[:, k]) ** 2 * S / G**2
-        ref = np.asarray(result.acceleration_psd_g[label])
-        if not np.allclose(mine, ref, rtol=1e-6, atol=1e-9 * ref.max()):
-            raise ValueError(f"the {label} acceleration PSD formed again from result.gains differs from the "
-                             f"result's: {hint}")
-    return Y, w, S
-
-
 def sl_point_psd(model, result, points=None, *, parameters=None, track=None) -> dict:
     """One-sided lateral acceleration PSDs of carbody points from a statistical linearization [(m/s^2)^2/Hz].
 
@@ -423,7 +373,7 @@ def sl_point_psd(model, result, points=None, *, parameters=None, track=None) -> 
             out[label] = np.asarray(result.acceleration_psd_g[CENTRE], float) * g_si**2
             continue
         if Y is None:
-            Y, w, S = _sl_coordinate_response(model, result, parameters, track)
+            Y, w, S, _ = coordinate_response(model, result, parameters=parameters, track=track)
             iy = model.coordinate_index("carbody", "lateral")
             ip = model.coordinate_index("carbody", "yaw")
         H = Y[:, iy] + (x_m / M_PER_IN) * Y[:, ip]                  # [in] per unit input, x in in
@@ -550,7 +500,7 @@ def simulated_point_accelerations(model, simulation, points=None, *, parameters=
         xs = ca.SX.sym("x", f.sparsity_in(0))
         P, Vs = ca.SX.sym("p", f.sparsity_in(2)), ca.SX.sym("V")
         rows = [rates[d] for d in dofs if state_only[d]]
-        F = ca.Function("a", [xs, P, Vs], [f(xs, ca.DM.zeros(f.sparsity_in(1)), P, Vs,
+        F = ca.Function("acceleration_rows", [xs, P, Vs], [f(xs, ca.DM.zeros(f.sparsity_in(1)), P, Vs,
                                              ca.DM.zeros(f.sparsity_in(4)))[rows]])
         vals = np.array(F.map(len(t))(X.T, model.parameters(**(parameters or {})), float(speed) * MPH))
         for j, d in enumerate(d for d in dofs if state_only[d]):

@@ -49,8 +49,8 @@ __all__ = ["N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_PER_IN", "STANDARD_GRAVITY", 
            "HALF_BANDWIDTH_HZ", "StabilityQuantity", "RunningStabilityStatus", "SlidingRMS", "RunningStabilityResult",
            "sliding_rms", "stability_bandpass_sos", "stability_bandpass", "estimate_instability_frequency",
            "track_shifting_force_rms_limit", "bogie_acceleration_rms_limit", "running_stability",
-           "simulation_running_stability", "track_shifting_forces", "SpectralRunningStability", "bandpassed_rms_from_psd",
-           "sl_running_stability"]
+           "simulation_running_stability", "track_shifting_forces", "SpectralRunningStability",
+           "bandpassed_rms_from_psd", "sl_running_stability", "sl_track_shifting_force_psd"]
 
 #: m/s^2 per g
 STANDARD_GRAVITY = 9.80665
@@ -592,7 +592,10 @@ def _bogie_mass_kg(model, truck: int) -> float:
     mass matrix found by the coordinates' roles (the wheelsets split evenly among the trucks, front first)."""
     coords = model.coordinate_roles
     n = len(coords)
-    M = np.asarray(model.eqlin_stacked()(np.zeros(len(model.gain_names)), model.parameters(), 1000.0))[:, :n]
+    # the mass matrix does not depend on the gains: the tables' eqlin, or the element form's at levels without it
+    name = "eqlin" if "eqlin" in model.manifest["functions"] else "eqlin_elements"
+    gains = model.gain_names if name == "eqlin" else model.manifest["element_gains"]
+    M = np.asarray(model.eqlin_stacked(name)(np.zeros(len(gains)), model.parameters(), 1000.0))[:, :n]
     trucks = sorted({r.index for r in coords if r.body == "truck" and r.dof == "lateral"})
     if truck not in trucks:
         raise ValueError(f"model {model.name} has no truck {truck}; its trucks: {trucks}")
@@ -606,21 +609,30 @@ def _bogie_mass_kg(model, truck: int) -> float:
 
 @dataclass(frozen=True)
 class SpectralRunningStability:
-    """EN 14363's simplified criterion from a spectrum: the stationary rms of the band-passed bogie-frame lateral
-    acceleration (the value every sliding window tends to on a stationary response) against the limit.
+    """EN 14363 from a spectrum: the stationary rms of the band-passed signal (the value every sliding window tends
+    to on a stationary response) against the limit.
 
     Attributes
     ----------
     status : RunningStabilityStatus
     stable : bool
     rms : float
-        Of the band-passed acceleration [m/s^2].
+        Of the band-passed signal [``unit``].
     limit : float
-        (12 - m+/5)/2 [m/s^2].
+        (12 - m+/5)/2 m/s^2 (simplified method) or (10 + P0/3)/2 kN (normal method), in ``unit``.
     f0_hz : float
         The band's centre: the spectrum's peak in the search band, or the frequency given.
     band_hz : tuple of float
-    bogie_mass_kg : float
+    bogie_mass_kg : float or None
+        m+ of the simplified method's limit.
+    quantity : StabilityQuantity
+        ``bogie_acceleration`` (simplified method) or ``track_shifting_force`` (normal method).
+    unit : str
+        ``m/s^2`` or ``N``.
+    location : str
+        ``truck 1``, ``wheelset 2``, ...
+    axle_load_n : float or None
+        P0 of the normal method's limit [N].
     """
 
     status: RunningStabilityStatus
@@ -629,11 +641,28 @@ class SpectralRunningStability:
     limit: float
     f0_hz: float
     band_hz: tuple
-    bogie_mass_kg: float
+    bogie_mass_kg: float | None
+    quantity: StabilityQuantity = StabilityQuantity.BOGIE_ACCELERATION
+    unit: str = "m/s^2"
+    location: str = ""
+    axle_load_n: float | None = None
+
+    @property
+    def ratio(self) -> float:
+        """rms / limit."""
+        return self.rms / self.limit
 
     def to_dict(self) -> dict:
-        return {"status": str(self.status), "stable": self.stable, "rms_m_s2": self.rms, "limit_m_s2": self.limit,
-                "f0_hz": self.f0_hz, "band_hz": list(self.band_hz), "bogie_mass_kg": self.bogie_mass_kg}
+        """JSON-ready dict (``unit`` names the unit of ``rms`` and ``limit``).
+
+        Returns
+        -------
+        dict
+        """
+        return {"status": str(self.status), "stable": self.stable, "quantity": self.quantity.value,
+                "location": self.location, "rms": self.rms, "limit": self.limit, "unit": self.unit,
+                "ratio": self.ratio, "f0_hz": self.f0_hz, "band_hz": list(self.band_hz),
+                "bogie_mass_kg": self.bogie_mass_kg, "axle_load_n": self.axle_load_n}
 
 
 def bandpassed_rms_from_psd(f_hz, psd, f0_hz: float, *, half_width_hz: float = HALF_BANDWIDTH_HZ,
@@ -650,11 +679,82 @@ def bandpassed_rms_from_psd(f_hz, psd, f0_hz: float, *, half_width_hz: float = H
     return float(np.sqrt(np.trapezoid(np.abs(h) ** 2 * S, f)))
 
 
-def sl_running_stability(model, result, truck: int = 1, *, f0_hz=None) -> SpectralRunningStability:
-    """EN 14363's simplified criterion from a statistical linearization: the truck frame's lateral acceleration
-    PSD of the SL (``acceleration_psd_g``, converted to (m/s^2)^2/Hz), band-passed around ``f0_hz`` (default: the
-    spectrum's peak in 2.5-20 Hz, as the trace route estimates it), against the limit of the bogie mass (as
-    :func:`simulation_running_stability`).  The SL's band (the thesis grid: 0.4-10 Hz) must hold the pass band.
+def _wheelset_suspension(model) -> tuple[dict, set]:
+    """The parameters and the equivalent gains of the suspension elements that act on the wheelsets (from the
+    model's description and its nonlinear elements)."""
+    raw = model.description_raw()
+    on_wheelsets = [e for e in raw.get("elements", []) if "wheelset" in e.get("between", [])]
+    values = {v for e in on_wheelsets for k, v in e.items()
+              if isinstance(v, str) and k not in ("name", "kind", "direction")}
+    params = {n: 0.0 for n in model.parameter_names if n in values or n.rsplit("_", 1)[0] in values}
+    names = {e["name"] for e in on_wheelsets}
+    gains = {info["gain"] for info in model.manifest.get("nonlinear_elements", {}).values()
+             if info.get("element") in names and "gain" in info}
+    return params, gains
+
+
+def sl_track_shifting_force_psd(model, result, *, parameters=None, track=None) -> tuple:
+    """The one-sided PSD of every wheelset's track shifting force sum Y from a statistical linearization.
+
+    The equivalent linear system's wheelset lateral rows hold the wheelset's inertia, its wheel/rail forces and
+    its suspension forces.  With the suspension elements that act on the wheelsets removed (their parameters and
+    equivalent gains set to zero), a row's stiffness, damping and input terms are the wheel/rail forces' alone:
+    Y_i = -(K'_i q + C'_i q' - B0'_i u - B1'_i u'), formed on the SL's frequencies from the coordinates' transfer
+    functions (:func:`railgen.solvers.sl_response.coordinate_response`).  sum Y, the force on the track, is -Y_i.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    result : railgen.solvers.statlin.StatlinResult
+        A stationary SL result.
+    parameters, track : optional
+        As the SL was solved.
+
+    Returns
+    -------
+    tuple
+        ``(f_hz, psd)``: frequencies [Hz] and the PSDs, shape (n_freq, n_axles) [N^2/Hz], front wheelset first.
+    """
+    from .sl_response import coordinate_response
+    H, w, S, mats = coordinate_response(model, result, parameters=parameters, track=track)
+    zero_p, zero_g = _wheelset_suspension(model)
+    p0 = model.parameters(**{**(parameters or {}), **zero_p})
+    g0 = np.array([0.0 if n in zero_g else v for n, v in zip(mats["gain_names"], mats["gains"])])
+    n, m = H.shape[1], mats["B0"].shape[1]
+    big = np.asarray(model.eqlin_stacked(mats["function"])(g0, p0, mats["V"]))
+    C, K, B0, B1 = big[:, n:2 * n], big[:, 2 * n:3 * n], big[:, 3 * n:3 * n + m], big[:, 3 * n + m:]
+    roles = model.coordinate_roles
+    rows = [next(k for k, r in enumerate(roles) if (r.body, r.dof, r.index) == ("wheelset", "lateral", i))
+            for i in range(1, model.n_axles + 1)]
+    jw = (1j * w)[:, None]
+    e = mats["e"]
+    Y = -(H @ K[rows].T + jw * (H @ C[rows].T) - e @ B0[rows].T - jw * (e @ B1[rows].T))      # lbf per unit u_1
+    psd = 2 * np.pi * np.abs(Y) ** 2 * S[:, None] * N_PER_LBF ** 2
+    return w / (2 * np.pi), psd
+
+
+def _band_centre(f, psd, f0_hz) -> float:
+    if f0_hz is not None:
+        return float(f0_hz)
+    lo, hi = _DEFAULT_SEARCH_HZ                      # the spectrum's peak in the search band, as the trace route's
+    inside = (f >= lo) & (f <= hi)
+    if not np.any(inside):
+        raise ValueError(f"the SL's frequencies ({f[0]:g}-{f[-1]:g} Hz) miss the search band {lo}-{hi} Hz "
+                         "of the instability frequency: give f0_hz")
+    return float(f[inside][np.argmax(psd[inside])])
+
+
+def sl_running_stability(model, result, truck: int = 1, *, method: str = "simplified", wheelset: int | None = None,
+                         f0_hz=None, parameters=None) -> SpectralRunningStability:
+    """EN 14363 from a statistical linearization, by either method, with the limits of the trace route.
+
+    ``simplified``: the truck frame's lateral acceleration PSD of the SL (``acceleration_psd_g``, converted to
+    (m/s^2)^2/Hz), band-passed around ``f0_hz``, against the limit of the bogie mass (as
+    :func:`simulation_running_stability`).  ``normal``: every wheelset's sum Y PSD
+    (:func:`sl_track_shifting_force_psd`), band-passed the same way, against the limit of the axle load; the
+    wheelset nearest to (or furthest over) its limit is reported, or ``wheelset``.  ``f0_hz`` defaults to the
+    spectrum's peak in 2.5-20 Hz, as the trace route estimates it.  The SL's band must hold the pass band (use the
+    dense grid, 0.05-40 Hz).
 
     Parameters
     ----------
@@ -662,7 +762,13 @@ def sl_running_stability(model, result, truck: int = 1, *, f0_hz=None) -> Spectr
     result : railgen.solvers.statlin.StatlinResult
         A converged SL result.
     truck : int
+        The simplified method's truck.
+    method : {"simplified", "normal"}
+    wheelset : int, optional
+        The normal method's wheelset (default: the worst).
     f0_hz : float, optional
+    parameters : dict, optional
+        The parameter overrides the SL was solved with (normal method).
 
     Returns
     -------
@@ -670,25 +776,39 @@ def sl_running_stability(model, result, truck: int = 1, *, f0_hz=None) -> Spectr
     """
     if not result.converged:
         raise ValueError(f"the SL result is {result.status}: no spectrum to assess")
+    f = np.asarray(result.frequencies_hz)
+    if method == "normal":
+        f, psd = sl_track_shifting_force_psd(model, result, parameters=parameters)
+        p = model.parameters(**(parameters or {}))
+        axle_load = model.parameter_of("axle_load", p=p) * N_PER_LBF
+        limit = track_shifting_force_rms_limit(axle_load)
+        axles = range(1, psd.shape[1] + 1) if wheelset is None else [int(wheelset)]
+        out = []
+        for i in axles:
+            if not 1 <= i <= psd.shape[1]:
+                raise ValueError(f"model {model.name} has wheelsets 1-{psd.shape[1]}, not {i}")
+            f0 = _band_centre(f, psd[:, i - 1], f0_hz)
+            rms = bandpassed_rms_from_psd(f, psd[:, i - 1], f0)
+            stable = bool(rms <= limit)
+            out.append(SpectralRunningStability(
+                RunningStabilityStatus.STABLE if stable else RunningStabilityStatus.UNSTABLE, stable, rms, limit, f0,
+                (f0 - HALF_BANDWIDTH_HZ, f0 + HALF_BANDWIDTH_HZ), None, StabilityQuantity.TRACK_SHIFTING_FORCE, "N",
+                f"wheelset {i}", axle_load))
+        return max(out, key=lambda r: r.ratio)
+    if method != "simplified":
+        raise ValueError(f"unknown method {method!r}; EN 14363's are 'normal' (sum Y) and 'simplified' (bogie "
+                         "frame acceleration)")
     key = f"truck_{truck}"
     if key not in result.acceleration_psd_g:
         raise ValueError(f"the SL result has no lateral acceleration of {key}; it has "
                          f"{', '.join(result.acceleration_psd_g)}")
     g = G_IN_S2 * M_PER_IN                                     # railgen's g [m/s^2]
-    f = np.asarray(result.frequencies_hz)
     psd = np.asarray(result.acceleration_psd_g[key]) * g ** 2
-    if f0_hz is None:                    # the spectrum's peak in the search band, as the trace route's estimate
-        lo, hi = _DEFAULT_SEARCH_HZ
-        inside = (f >= lo) & (f <= hi)
-        if not np.any(inside):
-            raise ValueError(f"the SL's frequencies ({f[0]:g}-{f[-1]:g} Hz) miss the search band {lo}-{hi} Hz "
-                             "of the instability frequency: give f0_hz")
-        f0 = float(f[inside][np.argmax(psd[inside])])
-    else:
-        f0 = float(f0_hz)
+    f0 = _band_centre(f, psd, f0_hz)
     rms = bandpassed_rms_from_psd(result.frequencies_hz, psd, f0)
     mass = _bogie_mass_kg(model, truck)
     limit = bogie_acceleration_rms_limit(mass)
     stable = bool(rms <= limit)
     return SpectralRunningStability(RunningStabilityStatus.STABLE if stable else RunningStabilityStatus.UNSTABLE,
-                                    stable, rms, limit, f0, (f0 - HALF_BANDWIDTH_HZ, f0 + HALF_BANDWIDTH_HZ), mass)
+                                    stable, rms, limit, f0, (f0 - HALF_BANDWIDTH_HZ, f0 + HALF_BANDWIDTH_HZ), mass,
+                                    location=f"truck {truck}")

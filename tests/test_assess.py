@@ -14,8 +14,11 @@ def test_assess_json_carries_both_routes_and_their_units(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["inputs"]["speed_mph"] == pytest.approx(40 / 1.609344, abs=1e-8)
     assert out["en14363_stable"] == {"sl": True, "simulation": True}
-    sl = out["sl"]["running_stability"]["truck 1"]
-    assert sl["status"] == "stable" and sl["rms_m_s2"] < 0.2 * sl["limit_m_s2"]
+    sl = out["sl"]["running_stability"]
+    assert set(sl) == {"wheelset 1", "wheelset 2", "wheelset 3", "truck 1"}
+    assert sl["truck 1"]["status"] == "stable" and sl["truck 1"]["rms"] < 0.2 * sl["truck 1"]["limit"]
+    assert sl["truck 1"]["unit"] == "m/s^2" and sl["wheelset 2"]["unit"] == "N"
+    assert sl["wheelset 2"]["status"] == "stable" and sl["wheelset 2"]["rms"] < 0.2 * sl["wheelset 2"]["limit"]
     run = out["simulation"]["running_stability"][0]
     assert set(run) == {"wheelset 1", "wheelset 2", "wheelset 3", "truck 1"}
     assert run["wheelset 2"]["unit"] == "N" and run["truck 1"]["unit"] == "m/s^2"

@@ -28,6 +28,7 @@ from railgen.derivation.description import parse_description
 from railgen.derivation.generate import generate
 from railgen.models import load_model
 from railgen.solvers import ride_comfort as rc
+from railgen.solvers.sl_response import coordinate_response
 from railgen.solvers.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, sperling_from_psd,
                                      weight_trace, weighted_rms_from_psd)
 from railgen.solvers.simulate import linear_geometry_table, simulate
@@ -109,7 +110,7 @@ def _floor_points_need_the_cross_spectrum(model, res, sl, sim):
     psd = rc.sl_point_psd(model, res, track=QUARTER_CLASS_6)
     np.testing.assert_allclose(psd["carbody"], np.asarray(res.acceleration_psd_g["carbody"]) * (386.4 * 0.0254) ** 2,
                                rtol=1e-12)
-    Y, w, S = rc._sl_coordinate_response(model, res, None, QUARTER_CLASS_6)
+    Y, w, S, _ = coordinate_response(model, res, track=QUARTER_CLASS_6)
     iy, ip = model.coordinate_index("carbody", "lateral"), model.coordinate_index("carbody", "yaw")
     summed = 2 * np.pi * w**4 * (np.abs(Y[:, iy]) ** 2 + 276.0**2 * np.abs(Y[:, ip]) ** 2) * S * 0.0254**2
     f = res.frequencies_hz

@@ -92,3 +92,39 @@ def test_the_normal_method_needs_the_geometry_and_a_single_speed(half):
         simulation_running_stability(m, sim, method="fast")
     with pytest.raises(ValueError, match="wheelsets 1-3, not 4"):
         simulation_running_stability(m, sim, method="normal", geometry=g, wheelset=4)
+
+
+def test_sl_sum_y_equals_the_generated_forces_linearized_on_a_linear_geometry():
+    """Two routes to the SL's sum Y spectrum, on a cone (conical:0.05, where the wheel/rail forces are linear in the
+    motion and the SL's geometry gains are the cone's constants): (1) the equivalent linear system's wheelset rows
+    with the wheelsets' suspension removed (:func:`sl_track_shifting_force_psd`); (2) the generated
+    ``wheel_rail_forces``' own Jacobians in x and u (CasADi AD) applied to the SL's state response [H; jw H] and
+    the input [e; jw e].  Then the normal method from the SL at 40 mph passes, far inside the limit, and the SDP40
+    at 60 mph on the Heumann geometry lies between its 40 mph value and the limit."""
+    import casadi as ca
+
+    from railgen.solvers.running_stability import sl_running_stability, sl_track_shifting_force_psd
+    from railgen.solvers.sl_response import coordinate_response
+    from railgen.solvers.statlin import statlin
+    m = load_model("sdp40_half_thesis")
+    g = geometry_from_spec(m, "conical:0.05")[0]
+    res = statlin(m, speed_mph=40.0, geometry=g, grid="dense")
+    f, psd = sl_track_shifting_force_psd(m, res)
+    H, w, S, mats = coordinate_response(m, res)
+    F = m.function("wheel_rail_forces")
+    x, u = ca.MX.sym("x", F.size1_in(0)), ca.MX.sym("u", F.size1_in(1))
+    y = F(x, u, mats["p"], mats["V"], g)
+    J = ca.Function("J", [x, u], [ca.jacobian(y, x), ca.jacobian(y, u)])
+    Jx, Ju = (np.asarray(v) for v in J(np.zeros(F.size1_in(0)), np.zeros(F.size1_in(1))))
+    jw = 1j * w[:, None]
+    X = np.hstack([H, jw * H])                      # the SDP40's states: coordinates, then their rates
+    U = np.hstack([mats["e"], jw * mats["e"]])
+    psd2 = 2 * np.pi * np.abs(X @ Jx.T + U @ Ju.T) ** 2 * S[:, None] * N_PER_LBF ** 2
+    np.testing.assert_allclose(psd, psd2, rtol=1e-6, atol=1e-9 * psd.max())
+    np.testing.assert_allclose(f, res.frequencies_hz, rtol=1e-14)
+    r = sl_running_stability(m, res, method="normal")
+    assert r.stable and r.unit == "N" and r.location.startswith("wheelset ") and r.rms < 0.2 * r.limit
+    heumann = geometry_from_spec(m, "heumann")[0]
+    slow = sl_running_stability(m, statlin(m, speed_mph=40.0, geometry=heumann, grid="dense"), method="normal")
+    fast = sl_running_stability(m, statlin(m, speed_mph=60.0, geometry=heumann, grid="dense"), method="normal")
+    assert slow.rms < fast.rms < fast.limit

@@ -54,6 +54,11 @@ def _interval(point, name: str) -> str:
     return f"({lo:.3f}-{hi:.3f})"
 
 
+def _method(unit: str) -> tuple:
+    """The method a criterion's unit tells, and how to print its numbers."""
+    return ("normal method (sum Y)", 1e-3, "kN") if unit == "N" else ("simplified method", 1.0, "m/s^2")
+
+
 def _verdict(stable) -> str:
     return "passes" if stable else "FAILS"
 
@@ -66,12 +71,12 @@ def _print_assessment(model, a) -> None:
     if a.sl is None:
         print(f"  SL: {a.sl_status}: no stationary response to assess")
     for loc, r in a.sl_running_stability.items():
-        print(f"  SL, simplified method, {loc}: rms {r.rms:.3g} m/s^2 of the limit {r.limit:.3g} m/s^2 "
+        method, scale, unit = _method(r.unit)
+        print(f"  SL, {method}, {loc}: rms {r.rms * scale:.3g} {unit} of the limit {r.limit * scale:.3g} {unit} "
               f"(band {r.band_hz[0]:.2f}-{r.band_hz[1]:.2f} Hz): {_verdict(r.stable)}")
     for seed, run in zip(i["seeds"], a.simulation_running_stability):
         for loc, r in run.items():
-            method = "normal method (sum Y)" if r.unit == "N" else "simplified method"
-            scale, unit = (1e-3, "kN") if r.unit == "N" else (1.0, "m/s^2")
+            method, scale, unit = _method(r.unit)
             print(f"  simulation seed {seed}, {method}, {loc}: max sliding rms {r.max_rms * scale:.3g} {unit} of "
                   f"the limit {r.limit * scale:.3g} {unit}: {_verdict(r.stable)}")
     print("EN 12299 lateral comfort (N_MV,y = 6 a_YP95^Wd) and Sperling's Wz")

@@ -4,8 +4,8 @@ ride comfort, from the statistical linearization's spectra and, when asked, from
 :func:`assess_standards` wraps the solvers that compute each criterion:
 
 * the SL (:func:`railgen.solvers.statlin.statlin`, on the dense grid, 0.05-40 Hz, which covers the standards'
-  bands) gives EN 14363's simplified method from every truck frame's acceleration spectrum
-  (:func:`railgen.solvers.running_stability.sl_running_stability`) and the comfort indices at the carbody points
+  bands) gives both of EN 14363's methods, from every wheelset's sum Y spectrum and every truck frame's
+  acceleration spectrum (:func:`railgen.solvers.running_stability.sl_running_stability`), and the comfort indices at the carbody points
   from their spectra (:func:`railgen.solvers.ride_comfort.sl_ride_comfort`);
 * simulations on realizations of the same track (:func:`railgen.solvers.simulate.simulate`, one per seed) give
   both of EN 14363's methods, the normal one on every wheelset's sum Y and the simplified one on every truck frame
@@ -35,7 +35,8 @@ class StandardsAssessment:
     sl_status : str
         The SL's status (``stable``, ``unstable``, ``not_converged``, ...).
     sl_running_stability : dict
-        Truck label -> :class:`railgen.solvers.running_stability.SpectralRunningStability` (simplified method).
+        Location (``wheelset 2``, ``truck 1``) -> :class:`railgen.solvers.running_stability.SpectralRunningStability`,
+        both methods.
     sl_comfort : object or None
         :class:`railgen.solvers.ride_comfort.RideComfortResult` from the SL's spectra.
     simulation_running_stability : list of dict
@@ -130,7 +131,9 @@ def assess_standards(model, speed_mph: float, *, geometry=None, geometry_label: 
     trucks = sorted({r.index for r in model.state_roles if r.body == "truck" and r.dof == "lateral"})
     sl_rs, sl_comfort = {}, None
     if res.status == SLStatus.STABLE:
-        sl_rs = {f"truck {t}": sl_running_stability(model, res, t) for t in trucks}
+        normal = [sl_running_stability(model, res, method="normal", wheelset=i) for i in range(1, model.n_axles + 1)]
+        sl_rs = {r.location: r for r in normal}
+        sl_rs.update({f"truck {t}": sl_running_stability(model, res, t) for t in trucks})
         sl_comfort = sl_ride_comfort(model, res)
     sim_rs, sim_comfort = [], None
     seeds = [int(s) for s in seeds]
