@@ -31,9 +31,10 @@ functions of the nonlinearity inputs only, so those of the coordinates are forme
 and checked against the result: the mass, damping and stiffness matrices and the carbody's and trucks'
 acceleration PSDs must be reproduced (else the result was made with parameters or a track that must be given).
 Then Wd rms = sqrt(int abs(Wd)^2 S df) (:func:`~railgen.solvers.comfort.weighted_rms_from_psd`), a_YP95 by a
-chi-square model of the 5-s mean square of a stationary Gaussian response (:func:`railgen.solvers.comfort.lateral_comfort_index_from_psd`: by default
-with the exact variance of a 5-s mean square; :func:`~railgen.solvers.comfort.lateral_comfort_index_from_psd`
-uses its long-block limit nu = 2 B_e T, which for a carbody's narrow-band sway puts a_YP95 3-10 % high) and Wz
+chi-square model of the 5-s mean square of a stationary Gaussian response
+(:func:`~railgen.solvers.comfort.lateral_comfort_index_from_psd`: by default with the exact variance of a 5-s mean
+square; its long-block limit nu = 2 B_e T, ``block_model="asymptotic"``, puts a_YP95 3-10 % high for a carbody's
+narrow-band sway) and Wz
 by :func:`~railgen.solvers.comfort.sperling_from_psd` over 0.5-30 Hz.  The integrals run over the SL's grid: the
 dense grid (0.05-40 Hz, ``statlin(..., grid="dense")``) covers Wd, whose band limiting starts at 0.4 Hz and which
 falls as 1/f above 2 Hz, and Sperling's 0.5-30 Hz; the thesis grid (0.4-10 Hz) cuts both (the result records the
@@ -408,8 +409,9 @@ def sl_ride_comfort(model, result, *, points=None, parameters=None, track=None,
     track : optional
         The SL's track when ``result.inputs["track"]`` does not name it (a point off the centre only).
     block_model : {"finite", "asymptotic", "none"}
-        The model of the 5-s block rms for a_YP95 (:func:`railgen.solvers.comfort.lateral_comfort_index_from_psd`): the exact variance of a 5-s mean
-        square (default), comfort.py's long-block limit, or a_YP95 = the Wd rms.
+        The model of the 5-s block rms for a_YP95
+        (:func:`railgen.solvers.comfort.lateral_comfort_index_from_psd`): the exact variance of a 5-s mean square
+        (default), the long-block limit, or a_YP95 = the Wd rms.
 
     Returns
     -------
