@@ -23,7 +23,7 @@ import functools
 import re
 
 __all__ = ["UNIT_SYSTEMS", "G_IN_S2", "M_PER_IN", "N_PER_LBF", "KG_PER_LBF_S2_PER_IN", "M_S_PER_MPH", "IN_S_PER_MPH",
-           "unit_registry", "si_unit", "rename_path", "speed_in", "model_units", "record_units", "in_units", "description_unit_system"]
+           "unit_registry", "si_unit", "rename_path", "speed_in", "model_units", "record_units", "in_units", "parameter_units", "sensitivity_units", "description_unit_system"]
 
 #: the systems a record can be given in
 UNIT_SYSTEMS = ("us", "si")
@@ -163,6 +163,94 @@ def _per(force: str, unit: str) -> str:
     return f"{force}/({unit})" if "/" in unit else f"{force}/{unit}"
 
 
+def _internal_unit(mass: float, length: float, time: float) -> str:
+    """The internal (lbf, in, s) unit of a quantity of dimension M^a L^b T^c: lbf^a in^(b-a) s^(c+2a)."""
+    parts = [(u, e) for u, e in (("lbf", mass), ("in", length - mass), ("s", time + 2 * mass)) if e]
+    return "*".join(u if e == 1 else f"{u}**{e:g}" for u, e in parts)
+
+
+def parameter_units(model) -> dict:
+    """The internal unit of every parameter of a model, from the quantities its description writes (a per-axle
+    parameter ``kpy_2`` from its stem's entry); parameters given as bare numbers are dimensionless (angles in rad,
+    ratios) and have no entry.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+
+    Returns
+    -------
+    dict
+        Parameter name -> unit expression (``lbf/in``, ``lbf*in*s``, ...).
+    """
+    raw = model.description_raw().get("parameters", {})
+    ureg = unit_registry()
+    out = {}
+    for name in model.parameter_names:
+        value = raw.get(name, raw.get(name.rsplit("_", 1)[0]) if "_" in name else None)
+        if isinstance(value, list):
+            value = value[0] if value else None
+        if not isinstance(value, str):
+            continue
+        try:
+            q = ureg.Quantity(value)
+        except Exception:                       # an expression of other parameters
+            continue
+        dim = getattr(q, "dimensionality", {})
+        unit = _internal_unit(dim.get("[mass]", 0), dim.get("[length]", 0), dim.get("[time]", 0))
+        if unit:
+            out[name] = unit
+    return out
+
+
+def sensitivity_units(record: dict, model) -> dict:
+    """The US (internal) unit of every number of a sensitivity record (:meth:`SLSensitivity.to_dict`): each
+    output's value, each parameter's value, and each derivative (the output's unit per the parameter's); the
+    normalized sensitivities p/y dy/dp are dimensionless.
+
+    Parameters
+    ----------
+    record : dict
+    model : railgen.models.GeneratedModel
+
+    Returns
+    -------
+    dict
+        Path -> unit expression, as :func:`record_units`.
+    """
+    z = model_units(model)["nonlinearity_inputs"]
+    pu = parameter_units(model)
+    pu["track:A_a"] = "in**2/ft"               # the FRA amplitude of (2.9): in^2 rad/ft
+    for p in record.get("parameters", {}):
+        if _named_unit(p):
+            pu[p] = _named_unit(p)
+
+    def output_unit(o: str):
+        if o.startswith("rms:"):
+            return z.get(o[4:]) or None
+        if o.startswith("acceleration_rms_g:"):
+            return "g_thesis"
+        return {"mode_real": "1/s", "mode_frequency_hz": "Hz"}.get(o) or _named_unit(o)
+
+    out = {}
+    for p, v in record.get("parameters", {}).items():
+        if pu.get(p):
+            out[f"parameters.{p}"] = pu[p]
+    for o, d in record.get("outputs", {}).items():
+        uo = output_unit(o)
+        if uo:
+            out[f"outputs.{o}.value"] = uo
+        for p in d.get("derivatives", {}):
+            up = pu.get(p)
+            if uo or up:
+                out[f"outputs.{o}.derivatives.{p}"] = f"({uo or 1})/({up})" if up else uo
+    for k, v in record.get("inputs", {}).items():
+        u = _leaf_unit(["inputs"], k, {"nonlinearity_inputs": {}, "states": {}, "gains": {}})
+        if u and isinstance(v, (int, float, list)):
+            out[f"inputs.{k}"] = u
+    return out
+
+
 def _leaf_unit(path: list, key: str, units: dict) -> str | None:
     parent = path[-1] if path else ""
     if _named_unit(key):
@@ -272,7 +360,7 @@ def rename_path(path: str, system: str) -> str:
     return ".".join(_renamed(k, system) for k in path.split("."))
 
 
-def in_units(record: dict, model, system: str = "us") -> dict:
+def in_units(record: dict, model, system: str = "us", units: dict | None = None) -> dict:
     """A result's record in a unit system, carrying the unit of each of its numbers.
 
     Parameters
@@ -283,6 +371,9 @@ def in_units(record: dict, model, system: str = "us") -> dict:
     system : {"us", "si"}
         ``us``: the record as it is; ``si``: every physical number converted (by pint), the keys that name their
         unit renamed (``_mph`` -> ``_km_h``, ``_g`` -> ``_m_s2``).
+    units : dict, optional
+        The record's US units by path (default: :func:`record_units`; :func:`sensitivity_units` for a
+        sensitivity record).
 
     Returns
     -------
@@ -291,7 +382,7 @@ def in_units(record: dict, model, system: str = "us") -> dict:
     """
     if system not in UNIT_SYSTEMS:
         raise ValueError(f"unknown unit system {system!r}; use one of {', '.join(UNIT_SYSTEMS)}")
-    units = record_units(record, model)
+    units = record_units(record, model) if units is None else units
     if system == "us":
         return {**record, "units_system": "us", "units": units}
     factors = {path: _factor(u, si_unit(u)) for path, u in units.items()}

@@ -52,9 +52,8 @@ class SLSensitivity:
         The case (as :attr:`railgen.solvers.statlin.StatlinResult.inputs`).
     parameters : list of str
         The parameters differentiated, in column order: the model's (by name), and the case's own:
-        ``track:A_a`` (the FRA class's alignment amplitude [in^2 ft]; ``track:scale``, a factor on the spectrum, for
-        the other tracks) and, for the ``trapezoidal_gaussian``
-        density, ``density:blend_low_mph`` and ``density:blend_high_mph``.
+        ``track:A_a`` (the FRA class's alignment amplitude [in^2 rad/ft], eq. (2.9)); ``track:scale``, a factor on
+        the spectrum, for the other tracks) and, for the ``trapezoidal_gaussian`` density, ``density:blend_low_mph`` and ``density:blend_high_mph``.
     parameter_values : numpy.ndarray
     outputs : list of str
         The outputs, in row order: ``rms:<input>`` for every nonlinearity input, ``acceleration_rms_g:<body>``

@@ -1,4 +1,5 @@
 """Speeds at the face in any unit (issue 14): the same speed given in mph, km/h or m/s gives identical results."""
+import functools
 import json
 
 import numpy as np
@@ -60,6 +61,7 @@ def _leaves(obj, path=""):
         yield path, obj
 
 
+@functools.lru_cache(maxsize=1)
 def _registry():
     """pint with the thesis's g (386.4 in/s^2, the Appendix C listing), defined here, independently of railgen."""
     import pint
@@ -76,24 +78,23 @@ _DIMENSIONLESS = ("inputs.track_class", "iterations", "residual", "quadrature_er
                   "gains.k_Delta1_", "gains.k_Delta2_", "least_damped.mode_shape.")
 
 
-def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
-    """``--units si`` JSON of statlin equals the ``us`` JSON with every number converted by pint from the unit the
-    ``us`` record gives it to the unit the ``si`` record gives it; everything else is identical; every number is
-    either given a unit or is one of the dimensionless kinds above; the units are the expected SI ones."""
-    us = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "us"])
-    si = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "si"])
-    assert us["units_system"] == "us" and si["units_system"] == "si"
+_RENAMED = {"speed_mph": "speed_km_h", "start_mph": "start_km_h", "folds_mph": "folds_km_h",
+            "acceleration_rms_g": "acceleration_rms_m_s2"}
+
+
+def _check_converted(us: dict, si: dict, dimensionless: tuple) -> int:
+    """Every number of the ``si`` record is its ``us`` counterpart converted by pint from the unit the ``us``
+    record gives it to the unit the ``si`` record gives it; a number without a unit is one of ``dimensionless``
+    and the same in both.  Returns how many numbers were converted."""
     ureg = _registry()
     si_leaves = dict(_leaves(si))
-    rename = {"speed_mph": "speed_km_h", "start_mph": "start_km_h", "folds_mph": "folds_km_h",
-              "acceleration_rms_g": "acceleration_rms_m_s2"}
     converted = 0
     for path, value in _leaves(us):
-        si_path = ".".join(rename.get(k, k) for k in path.split("."))
+        si_path = ".".join(_RENAMED.get(k, k) for k in path.split("."))
         assert si_path in si_leaves, path
         got = si_leaves[si_path]
         if path not in us["units"]:
-            assert path.startswith(_DIMENSIONLESS), f"{path} has no unit and is not dimensionless"
+            assert path.startswith(dimensionless), f"{path} has no unit and is not dimensionless"
             if not path.startswith("least_damped.mode_shape."):
                 assert got == value, path
             continue
@@ -101,6 +102,17 @@ def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
         expect = np.asarray(value, dtype=float) * f
         assert np.asarray(got, dtype=float) == pytest.approx(expect, rel=1e-12, abs=0), path
         converted += 1
+    return converted
+
+
+def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
+    """``--units si`` JSON of statlin equals the ``us`` JSON with every number converted by pint from the unit the
+    ``us`` record gives it to the unit the ``si`` record gives it; everything else is identical; every number is
+    either given a unit or is one of the dimensionless kinds above; the units are the expected SI ones."""
+    us = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "us"])
+    si = _json(capsys, ["statlin", "--speed-mph", "60", "--json", "--units", "si"])
+    assert us["units_system"] == "us" and si["units_system"] == "si"
+    converted = _check_converted(us, si, _DIMENSIONLESS)
     assert converted > 40
     for k in ("inputs.model", "status", "message", "inputs.track", "inputs.pdf"):
         a, b = us, si
@@ -117,7 +129,7 @@ def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
                                                                   0.0254, rel=1e-14)
     assert si["gains"]["k_lateral_stroke_1"] == pytest.approx(us["gains"]["k_lateral_stroke_1"] * 4.4482216152605 /
                                                               0.0254, rel=1e-12)
-    assert ureg.Unit(si["units"]["gains.k_yaw_stroke_1"]) == ureg.Unit("N*m/rad")
+    assert _registry().Unit(si["units"]["gains.k_yaw_stroke_1"]) == _registry().Unit("N*m/rad")
 
 
 def test_units_default_to_the_descriptions_own_system(capsys):
@@ -146,3 +158,20 @@ def test_stability_sweep_in_si(capsys):
         [v * 0.0254 for v in us["branch"]["rms"]["lateral_stroke_1"]], rel=1e-14)
     assert main(["stability", "--speeds-mph", "50:70:10", "--units", "si"]) == 0
     assert "critical speed: 106.02 km/h" in capsys.readouterr().out
+
+
+def test_sensitivity_si_json_is_the_us_json_converted_by_pint(capsys):
+    """Design sensitivities in SI: each output's value and each parameter's in its SI unit, each derivative in the
+    output's unit per the parameter's (from the description's quantities), the normalized ones unchanged."""
+    argv = ["sensitivity", "--speed-mph", "60", "--params", "delta_y,kpy,kpsi1,Tcp,csy", "--json"]
+    us = _json(capsys, argv + ["--units", "us"])
+    si = _json(capsys, argv + ["--units", "si"])
+    dimensionless = ("outputs.rms:yaw_stroke", "parameters.mu", "inputs.track_class", ) + tuple(
+        f"outputs.{o}.normalized." for o in us["outputs"])
+    assert _check_converted(us, si, dimensionless) > 30
+    ureg = _registry()
+    assert ureg.Unit(si["units"]["outputs.rms:excursion_1.derivatives.kpy_1"]) == ureg.Unit("m/(N/m)")
+    assert ureg.Unit(si["units"]["outputs.rms:excursion_1.derivatives.Tcp"]) == ureg.Unit("m/(N*m)")
+    d = us["outputs"]["rms:excursion_1"]["derivatives"]["delta_y_1"]
+    assert si["outputs"]["rms:excursion_1"]["derivatives"]["delta_y_1"] == pytest.approx(d, rel=1e-14)   # in/in
+    assert si["outputs"]["rms:excursion_1"]["normalized"] == us["outputs"]["rms:excursion_1"]["normalized"]

@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import (CLIError, add_case_options, add_speed_options, add_speeds_options, floats, json_safe,
+from ..units import description_unit_system
+from .common import (CLIError, add_case_options, add_units_option, add_speed_options, add_speeds_options, floats, json_safe,
                      model_for, sl_options, speed_range)
 
 #: outputs printed by default (the JSON has every one)
@@ -18,6 +19,7 @@ def add_sensitivity_parser(sub) -> None:
                        "frequency-domain derivatives, CasADi AD of the generated model); with --critical, of the "
                        "critical speed.  Prints normalized sensitivities p/y dy/dp.")
     add_case_options(p, speed=False)
+    add_units_option(p)
     add_speed_options(p, required=False)
     p.add_argument("--critical", action="store_true", help="at the critical speed located in --speeds-mph (the "
                    "sweep that brackets the crossing)")
@@ -72,9 +74,11 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
         raise CLIError(f"--outputs: unknown {', '.join(unknown)}; known: {', '.join(sens.outputs)}")
     outputs = [o for o in outputs if o in sens.outputs]
     if args.json:
-        out = sens.to_dict()
+        from ..units import in_units, sensitivity_units
+        out = json_safe(sens.to_dict())
         out["inputs"]["vehicle"] = args.vehicle
-        print(json.dumps(json_safe(out), indent=2))
+        system = args.units or description_unit_system(model.description_raw())
+        print(json.dumps(in_units(out, model, system, units=sensitivity_units(out, model)), indent=2))
     if args.plot:
         from ..plots import plot_sensitivity_tornado, save_figure
         written = []

@@ -64,8 +64,10 @@ def _verdict(stable) -> str:
 
 
 def _print_assessment(model, a) -> None:
+    from ..units import speed_in
     i = a.inputs
-    print(f"{model.name} at {i['speed_mph'] * 1.609344:.4g} km/h ({i['speed_mph']:.4g} mph) on {i['track']}, "
+    _, kmh = speed_in("si")
+    print(f"{model.name} at {kmh(i['speed_mph']):.4g} km/h ({i['speed_mph']:.4g} mph) on {i['track']}, "
           f"{i['geometry']}; SL density {i['pdf']}")
     print("EN 14363 running stability")
     if a.sl is None:

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from railgen.units import M_S_PER_MPH
+
 __all__ = ["StandardsAssessment", "assess_standards"]
 
 
@@ -150,7 +152,7 @@ def assess_standards(model, speed_mph: float, *, geometry=None, geometry_label: 
                         for t in trucks})
             sim_rs.append(run)
         sim_comfort = simulation_ride_comfort(model, sims if len(sims) > 1 else sims[0], discard_s=discard_s)
-    inputs = {"model": model.name, "speed_mph": speed_mph, "speed_m_s": speed_mph * 0.44704,
+    inputs = {"model": model.name, "speed_mph": speed_mph, "speed_m_s": speed_mph * M_S_PER_MPH,
               "track": getattr(tr, "label", f"fra:{tr}"), "geometry": geometry_label or gains, "pdf": pdf,
               "seeds": seeds, "duration_s": duration_s if seeds else None, "discard_s": discard_s}
     return StandardsAssessment(inputs, res if res.status == SLStatus.STABLE else None, str(res.status), sl_rs,
