@@ -278,6 +278,10 @@ def _leaf_unit(path: list, key: str, units: dict) -> str | None:
         return "rad/s"
     if key == "sigma_low":
         return "rad/s"
+    if parent == "inputs" and (key.endswith("_s") or key == "dt"):
+        return "s"                                             # durations, steps
+    if parent == "inputs" and key == "flange_clearance":
+        return "in"
     return None
 
 

@@ -175,3 +175,16 @@ def test_sensitivity_si_json_is_the_us_json_converted_by_pint(capsys):
     d = us["outputs"]["rms:excursion_1"]["derivatives"]["delta_y_1"]
     assert si["outputs"]["rms:excursion_1"]["derivatives"]["delta_y_1"] == pytest.approx(d, rel=1e-14)   # in/in
     assert si["outputs"]["rms:excursion_1"]["normalized"] == us["outputs"]["rms:excursion_1"]["normalized"]
+
+
+def test_simulate_si_json_is_the_us_json_converted_by_pint(capsys):
+    """The simulation's summary in SI: rms, intervals, means and peaks of every nonlinearity input, the speed and
+    the flange clearance converted; durations in s; the seed, counts and fractions unchanged."""
+    argv = ["simulate", "--speed-mph", "40", "--duration", "8", "--transient", "2", "--json"]
+    us = _json(capsys, argv + ["--units", "us"])
+    si = _json(capsys, argv + ["--units", "si"])
+    dimensionless = ("inputs.track_class", "inputs.seed", "centreplate_stuck_fraction")
+    assert _check_converted(us, si, dimensionless) >= 50
+    assert si["units"]["inputs.flange_clearance"] == "m" and si["units"]["inputs.dt"] == "s"
+    assert si["inputs"]["flange_clearance"] == pytest.approx(0.35 * 0.0254, rel=1e-14)
+    assert si["peak"]["lateral_stroke_2"] == pytest.approx(us["peak"]["lateral_stroke_2"] * 0.0254, rel=1e-14)
