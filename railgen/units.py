@@ -44,14 +44,19 @@ IN_S_PER_MPH = 17.6
 # the tokens of a unit expression and their SI counterparts (speeds: km/h; the thesis's g: m/s^2)
 _SI_TOKENS = {"in": "m", "lbf": "N", "mph": "km/h", "g_thesis": "(m/s**2)"}
 # the unit a key's name ends with, and its SI spelling (``_g``: of the accelerations' keys only)
-_SUFFIXES = {"_mph": ("mph", "_km_h"), "_g": ("g_thesis", "_m_s2")}
+_SUFFIXES = {"_mph_per_s": ("mph/s", "_km_h_per_s"), "_mph": ("mph", "_km_h"), "_lbin": ("lbf*in", "_N_m"),
+             "_in": ("in", "_m"), "_g": ("g_thesis", "_m_s2")}
+# the units a table's row label may name (``"carbody acceleration [g]"``) and their SI spelling
+_LABELS = {"[in]": ("in", "[m]"), "[g]": ("g_thesis", "[m/s^2]")}
 
 
 def _named_unit(key: str) -> str | None:
-    """The unit a key names: ``..._mph`` (a speed), ``acceleration..._g`` (an acceleration in the thesis's g)."""
-    if key.endswith("_mph"):
-        return "mph"
-    if key.startswith("acceleration") and key.endswith("_g"):
+    """The unit a key names: ``..._mph`` (a speed), ``..._mph_per_s``, ``..._in``, ``..._lbin`` (lbf in),
+    ``acceleration..._g`` or ``acceleration_rms_g_<point>`` (an acceleration in the thesis's g)."""
+    for suffix, (unit, _) in _SUFFIXES.items():
+        if suffix != "_g" and key.endswith(suffix):
+            return unit
+    if key.startswith("acceleration") and (key.endswith("_g") or "_g_" in key):
         return "g_thesis"
     return None
 
@@ -272,6 +277,13 @@ def _leaf_unit(path: list, key: str, units: dict) -> str | None:
         return f"({z[key]})**2/Hz"
     if parent == "gains" and key in g:
         return g[key] or None
+    for prefix in ("rms_", "sl_rms_"):                        # a table's columns: rms_excursion_1, ...
+        if key.startswith(prefix) and key[len(prefix):] in z:
+            return z[key[len(prefix):]] or None
+    if key.startswith("real_"):
+        return "1/s"
+    if key == "A_a":
+        return "in**2/ft"                                     # the FRA amplitude of (2.9): in^2 rad/ft
     if key == "real":
         return "1/s"
     if key == "imag":
@@ -309,15 +321,19 @@ def record_units(record: dict, model) -> dict:
             if path and path[-1] == "mode_shape":
                 _mode_shape(obj, keys, units["states"], out)
                 return
+            row = _row_unit(obj, units["nonlinearity_inputs"])
             for k, v in obj.items():
                 if k == "units":
+                    continue
+                if row and _number(v) and not k.endswith(_ROW_DIMENSIONLESS):
+                    out[".".join(keys + [str(k)])] = row
                     continue
                 walk(v, path + [str(k)], keys + [str(k)])
         elif isinstance(obj, (list, tuple)):
             if any(isinstance(v, dict) for v in obj):
-                for v in obj:
+                for j, v in enumerate(obj):
                     if isinstance(v, dict):
-                        walk(v, path, keys[:-1] + [keys[-1] + "[]"] if keys else ["[]"])
+                        walk(v, path, _item_keys(keys, j, v))
             elif obj and path:
                 u = _leaf_unit(path[:-1], path[-1], units)
                 if u:
@@ -328,6 +344,28 @@ def record_units(record: dict, model) -> dict:
                 out[".".join(keys)] = u
     walk(record, [], [])
     return out
+
+
+# the numbers of a long-format table row that are not in its quantity's unit
+_ROW_DIMENSIONLESS = ("_pct", "seed", "ratio", "iterations")
+
+
+def _row_unit(row: dict, z_units: dict) -> str | None:
+    """The unit of a long-format table row's numbers: the one its ``quantity`` names (a nonlinearity input, or a
+    label ending in ``[in]`` or ``[g]``)."""
+    q = row.get("quantity")
+    if not isinstance(q, str):
+        return None
+    if q in z_units:
+        return z_units[q] or None
+    return next((u for label, (u, _) in _LABELS.items() if q.endswith(label)), None)
+
+
+def _item_keys(keys: list, j: int, item: dict) -> list:
+    """The path of a list's item: ``name[]`` for records of one kind, ``name[j]`` for long-format table rows (each
+    row its quantity's unit)."""
+    tag = f"[{j}]" if isinstance(item.get("quantity"), str) else "[]"
+    return keys[:-1] + [keys[-1] + tag] if keys else [tag]
 
 
 def _mode_shape(shape: dict, keys: list, states: dict, out: dict) -> None:
@@ -347,6 +385,8 @@ def _renamed(key: str, system: str) -> str:
         for suffix, (_, si) in _SUFFIXES.items():
             if key.endswith(suffix):
                 return key[: -len(suffix)] + si
+        if key.startswith("acceleration") and "_g_" in key:
+            return key.replace("_g_", "_m_s2_", 1)
     return key
 
 
@@ -393,11 +433,16 @@ def in_units(record: dict, model, system: str = "us", units: dict | None = None)
 
     def convert(obj, keys: list):
         if isinstance(obj, dict):
-            return {_renamed(str(k), system): convert(v, keys + [str(k)]) for k, v in obj.items()}
+            out = {_renamed(str(k), system): convert(v, keys + [str(k)]) for k, v in obj.items()}
+            q = out.get("quantity")
+            if isinstance(q, str):                                # a row label's unit: "... [in]" -> "... [m]"
+                for label, (_, si) in _LABELS.items():
+                    if q.endswith(label):
+                        out["quantity"] = q[: -len(label)] + si
+            return out
         if isinstance(obj, (list, tuple)):
             if any(isinstance(v, dict) for v in obj):
-                item = keys[:-1] + [keys[-1] + "[]"] if keys else ["[]"]
-                return [convert(v, item) if isinstance(v, dict) else v for v in obj]
+                return [convert(v, _item_keys(keys, j, v)) if isinstance(v, dict) else v for j, v in enumerate(obj)]
             f = factors.get(".".join(keys))
             return [v * f if f is not None and _number(v) else convert(v, keys) if isinstance(v, list) else v
                     for v in obj]

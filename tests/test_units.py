@@ -46,14 +46,17 @@ def test_bad_speeds_are_clear_errors(argv, needle, capsys):
 
 # --- --units si|us: every printed and JSON number in one system, each carrying its unit ---------------------------
 def _leaves(obj, path=""):
-    """(path, value) of every number of a record; lists of numbers as one leaf, lists of records with "[]"."""
+    """(path, value) of every number of a record; lists of numbers as one leaf; the items of a list of records as
+    ``name[]``, or ``name[j]`` for the rows of a long-format table (a ``quantity`` each), as railgen.units names
+    them."""
     if isinstance(obj, dict):
         for k, v in obj.items():
             if k != "units":
                 yield from _leaves(v, f"{path}.{k}" if path else k)
     elif isinstance(obj, list) and any(isinstance(v, dict) for v in obj):
-        for v in obj:
-            yield from _leaves(v, path + "[]")
+        for j, v in enumerate(obj):
+            if isinstance(v, dict):
+                yield from _leaves(v, path + (f"[{j}]" if isinstance(v.get("quantity"), str) else "[]"))
     elif isinstance(obj, list):
         if any(isinstance(v, (int, float)) and not isinstance(v, bool) for v in obj):
             yield path, obj
@@ -78,8 +81,14 @@ _DIMENSIONLESS = ("inputs.track_class", "iterations", "residual", "quadrature_er
                   "gains.k_Delta1_", "gains.k_Delta2_", "least_damped.mode_shape.")
 
 
-_RENAMED = {"speed_mph": "speed_km_h", "start_mph": "start_km_h", "folds_mph": "folds_km_h",
-            "acceleration_rms_g": "acceleration_rms_m_s2"}
+def _si_key(key: str) -> str:
+    """A key as the SI record spells it: the unit its name ends with in SI."""
+    for us, si in (("_mph_per_s", "_km_h_per_s"), ("_mph", "_km_h"), ("_lbin", "_N_m"), ("_in", "_m")):
+        if key.endswith(us):
+            return key[: -len(us)] + si
+    if key.startswith("acceleration") and (key.endswith("_g") or "_g_" in key):
+        return key[:-2] + "_m_s2" if key.endswith("_g") else key.replace("_g_", "_m_s2_", 1)
+    return key
 
 
 def _check_converted(us: dict, si: dict, dimensionless: tuple) -> int:
@@ -87,12 +96,11 @@ def _check_converted(us: dict, si: dict, dimensionless: tuple) -> int:
     record gives it to the unit the ``si`` record gives it; a number without a unit is one of ``dimensionless``
     and the same in both.  Returns how many numbers were converted."""
     ureg = _registry()
-    si_leaves = dict(_leaves(si))
+    us_leaves, si_leaves = list(_leaves(us)), list(_leaves(si))
+    assert len(us_leaves) == len(si_leaves)
     converted = 0
-    for path, value in _leaves(us):
-        si_path = ".".join(_RENAMED.get(k, k) for k in path.split("."))
-        assert si_path in si_leaves, path
-        got = si_leaves[si_path]
+    for (path, value), (si_path, got) in zip(us_leaves, si_leaves):        # the same structure, in order
+        assert si_path == ".".join(_si_key(k) for k in path.split(".")), (path, si_path)
         if path not in us["units"]:
             assert path.startswith(dimensionless), f"{path} has no unit and is not dimensionless"
             if not path.startswith("least_damped.mode_shape."):
@@ -188,3 +196,28 @@ def test_simulate_si_json_is_the_us_json_converted_by_pint(capsys):
     assert si["units"]["inputs.flange_clearance"] == "m" and si["units"]["inputs.dt"] == "s"
     assert si["inputs"]["flange_clearance"] == pytest.approx(0.35 * 0.0254, rel=1e-14)
     assert si["peak"]["lateral_stroke_2"] == pytest.approx(us["peak"]["lateral_stroke_2"] * 0.0254, rel=1e-14)
+
+
+@pytest.mark.parametrize("argv, dimensionless", [
+    (["study", "speed-sweep", "--speeds-mph", "40:60:10"],
+     ("inputs.track_class", "table[].damping_ratio")),
+    (["study", "half-vs-full", "--speed-mph", "60"],
+     ("inputs.track_class", "table[", "summary[].damping_ratio")),
+])
+def test_study_si_json_is_the_us_json_converted_by_pint(argv, dimensionless, capsys):
+    """A study's record in SI: wide tables by their columns' names (``speed_mph``, ``rms_excursion_1``,
+    ``real_<mode>``), long-format rows by their quantity (``excursion_1 (4) [in]`` -> ``[m]``); percentages and
+    damping ratios unchanged."""
+    us = _json(capsys, argv + ["--workers", "1", "--json", "--units", "us"])
+    si = _json(capsys, argv + ["--workers", "1", "--json", "--units", "si"])
+    for rows in (us["table"], si["table"]):
+        for r in rows:
+            if isinstance(r.get("quantity"), str):      # the row labels name their units; compare the numbers
+                r["quantity"] = r["quantity"].rsplit(" [", 1)[0]
+    assert _check_converted(us, si, dimensionless) >= 10
+    if "half-vs-full" in argv:
+        assert si["table"][0]["half"] == pytest.approx(us["table"][0]["half"] * 0.0254, rel=1e-14)
+        assert si["units"]["table[0].half"] == "m" and si["units"]["table[6].half"] == "m/s**2"
+    else:
+        assert si["inputs"]["speeds_km_h"] == pytest.approx([64.37376, 80.4672, 96.56064], rel=1e-14)
+        assert si["units"]["table[].rms_excursion_1"] == "m"

@@ -4,7 +4,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import CLIError, DeprecatedOption, floats, json_safe, model_for, speed_range, vehicle_choice
+from .common import (CLIError, DeprecatedOption, add_units_option, floats, json_safe, model_for, record_in_units,
+                     speed_range, vehicle_choice)
 
 #: the studies' CLI names -> their names in :data:`railgen.studies.STUDIES`
 STUDY_NAMES = {"speed-sweep": "speed_sweep", "profiles": "profile_comparison", "track-classes": "track_class_study",
@@ -148,15 +149,17 @@ def cmd_study(args) -> int:
             raise CLIError(str(exc)) from None
     if args.plot:
         written += [str(p) for p in res.plot(args.plot)]
+    # the units of what is printed: the study's vehicle (its nonlinearity inputs' units; the same at every level)
+    rec = record_in_units(args, model_for(args.vehicle, getattr(args, "carbody", None)), res.to_dict())
     if args.json:
-        d = res.to_dict()
-        d["written"] = written
-        print(json.dumps(json_safe(d), indent=2))
+        rec["written"] = written
+        print(json.dumps(rec, indent=2))
         return 0
-    print(f"study {res.name}: {json.dumps(json_safe({k: v for k, v in res.inputs.items() if k != 'cases'}))}")
-    _print_rows(res.summary if res.name not in ("half_vs_full", "clearance_study") else res.table)
+    print(f"study {res.name} ({rec['units_system']} units): "
+          f"{json.dumps({k: v for k, v in rec['inputs'].items() if k != 'cases'})}")
+    _print_rows(rec["summary"] if res.name not in ("half_vs_full", "clearance_study") else rec["table"])
     if res.name in ("half_vs_full", "clearance_study"):
-        _print_rows(res.summary)
+        _print_rows(rec["summary"])
     for n in res.notes:
         print(f"note: {n}")
     for w in written:
@@ -201,6 +204,7 @@ def add_parsers(sub) -> None:
                        description=f"Run a study; --out writes CSV and JSON, --plot writes figures.\n\n{lines}",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     s.add_argument("study", help="the study: " + ", ".join(STUDY_HELP))
+    add_units_option(s)
     s.add_argument("--vehicle", default="half", help="half (default) or full: the SDP40; or a built-in vehicle "
                    "(sdp40, coach) or a description file, with --carbody")
     s.add_argument("--carbody", choices=("half", "full"), help="the carbody variant of --vehicle (default half)")
