@@ -112,9 +112,16 @@ def model_units(model) -> dict:
     """The US (internal) unit of every state, nonlinearity input and equivalent gain of a generated model.
 
     States: lateral displacements in, yaw and roll angles rad, an internal (series spring-damper) state in its
-    element's stroke unit; rates per second.  A nonlinearity input has the unit of the states it is made of (read
-    from the generated ``z``).  A gain is its element's force (lbf, or lbf in for an angular input) per unit input;
-    the wheel/rail geometry gains of (4.42)-(4.46) are dimensionless.
+    element's stroke unit; rates per second; the track inputs in and in/s.  A nonlinearity input has its
+    element's stroke unit (in for a lateral element or one at a lateral spacing, else rad; the excursion in), per
+    second for a Coulomb element (2.8), which acts on the slip rate.  A gain is its element's force (lbf, or lbf in
+    for an angular input) per unit input; the wheel/rail geometry gains of (4.42)-(4.46) are dimensionless.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+        With its description (:meth:`railgen.models.GeneratedModel.description_raw`), for the elements'
+        directions.
 
     Returns
     -------
