@@ -495,22 +495,55 @@ def critical_speed_sensitivity(model, speeds_mph, gains="heumann", pdf="gaussian
     V = float(crit["speed_mph"])
     br = sweep.branch
     v = np.asarray(br["speed_mph"])
-    k = int(np.clip(np.searchsorted(v, V), 1, len(v) - 1))
-    w = (V - v[k - 1]) / (v[k] - v[k - 1]) if v[k] != v[k - 1] else 0.0
-    start = np.exp([(1 - w) * np.log(br["rms"][z][k - 1]) + w * np.log(br["rms"][z][k]) for z in br["rms"]])
+    # the start: between the two branch points (in arclength order) where the crossing mode's real part changes
+    # sign around V; an S-shaped branch is not monotone in speed, so a search by speed alone may pair points of
+    # different sheets (and a fold also changes the stability, by a real eigenvalue, not by this mode)
+    real = np.asarray(br.get("modes", {}).get(crit.get("mode"), {}).get("real", []), dtype=float)
+    turns = [j for j in range(1, min(len(v), len(real))) if np.sign(real[j - 1]) != np.sign(real[j]) and
+             min(v[j - 1], v[j]) - 1e-9 <= V <= max(v[j - 1], v[j]) + 1e-9]
+
+    def zero_at(j):                                    # the segment's own estimate of the crossing speed
+        return v[j - 1] + (v[j] - v[j - 1]) * real[j - 1] / (real[j - 1] - real[j])
+
+    def starts():
+        """Starts for the fixed point at V: each bracketing segment (nearest estimate first) interpolated, then
+        its end points; without a bracket, the points around V by speed."""
+        segments = (sorted(turns, key=lambda j: abs(zero_at(j) - V)) if turns
+                    else [int(np.clip(np.searchsorted(v, V), 1, len(v) - 1))])
+        for k in segments:
+            w = float(np.clip((V - v[k - 1]) / (v[k] - v[k - 1]), 0.0, 1.0)) if v[k] != v[k - 1] else 0.0
+            for a_, b_ in ((1 - w, w), (1.0, 0.0), (0.0, 1.0)):
+                yield np.exp([a_ * np.log(br["rms"][z][k - 1]) + b_ * np.log(br["rms"][z][k]) for z in br["rms"]])
+
     problem = linearization(model, gains, pdf, V, track_class, grid, route="tables", **options)
-    sigma = start
-    for _ in range(newton_steps):
-        fp = problem.fixed_point(sigma)
+    # the fixed point at V whose rightmost mode is nearest to the imaginary axis: the crossing's own sheet (near
+    # a fold, other starts converge to another sheet, or not at all)
+    found, message = None, ""
+    for start in starts():
+        fp = problem.fixed_point(start)
         if not fp.converged:
-            raise ValueError(f"the SL at the crossing ({problem.speed_mph:.6g} mph) did not converge: {fp.message}")
-        sigma = fp.sigma
-        sens = sl_sensitivity(problem, sigma, parameters=parameters, mode="rightmost", critical=True)
+            message = fp.message
+            continue
+        sens = sl_sensitivity(problem, fp.sigma, parameters=parameters, mode="rightmost", critical=True)
+        re = abs(sens.values[sens.outputs.index("mode_real")])
+        if found is None or re < found[0]:
+            found = (re, fp.sigma, sens)
+        if re < 1e-3:
+            break
+    if found is None:
+        raise ValueError(f"the SL at the crossing ({problem.speed_mph:.6g} mph) did not converge: {message}")
+    _, sigma, sens = found
+    for _ in range(newton_steps):
         real = sens.values[sens.outputs.index("mode_real")]
         step = -real / _real_part_speed_slope(problem, sigma) / MPH         # Newton on Re lambda(V) = 0 [mph]
         if abs(step) < 1e-9 * problem.speed_mph:
             return sens
         problem = problem.with_speed(problem.speed_mph + step)
+        fp = problem.fixed_point(sigma)
+        if not fp.converged:
+            raise ValueError(f"the SL at the crossing ({problem.speed_mph:.6g} mph) did not converge: {fp.message}")
+        sigma = fp.sigma
+        sens = sl_sensitivity(problem, sigma, parameters=parameters, mode="rightmost", critical=True)
     raise ValueError(f"the crossing did not settle in {newton_steps} Newton steps (last step {step:.3g} mph)")
 
 

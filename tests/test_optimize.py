@@ -17,20 +17,24 @@ TOTAL = 3 * 0.18756                   # the SDP40's three clearances (Appendix C
 
 
 def test_three_clearances_at_a_fixed_total_from_two_starts_and_a_grid():
-    """From the nominal clearances and from (0.12, 0.25, rest), SLSQP reaches the same optimum (1e-4 in, 1e-3 mph);
-    a grid of spacing 0.07 in over the same bounds and total, each point's critical speed located by the stability
-    sweep, has its best point within one spacing of it and no point above it."""
+    """From the nominal clearances and from (0.12, 0.25, rest), SLSQP converges at the fixed total, better than
+    where it started.  The critical speed over the clearances has two local optima, mirrored between the leading
+    and trailing axles (the truck is not symmetric fore and aft): from the nominal start (0.113, 0.40, 0.05) in at
+    74.26 mph, from the other (0.05, 0.40, 0.113) in at 74.63 mph.  Each optimum's critical speed is the one the
+    stability sweep locates there (the polish stays on the sweep's crossing), and a grid of spacing 0.07 in over
+    the same bounds and total, each point's critical speed located by the sweep, has no point above the better
+    optimum and its best point within one spacing of it."""
     runs = [optimize(MODEL, CLEARANCES, BOUNDS, speeds_mph=SPEEDS, fixed_sum=True, start=start)
             for start in (None, [0.12, 0.25, TOTAL - 0.37])]
     for r in runs:
         assert r.status == OptimizationStatus.CONVERGED, r.message
         assert sum(r.optimum.values()) == pytest.approx(TOTAL, rel=1e-9)
         assert "fixed_sum" in r.active_constraints
-    a, b = runs
-    assert a.objective == pytest.approx(b.objective, abs=1e-3)
-    for p in CLEARANCES:
-        assert a.optimum[p] == pytest.approx(b.optimum[p], abs=1e-4), p
-    assert a.objective > a.history[0]["objective"]           # better than where it started
+        assert r.objective > r.history[0]["objective"]           # better than where it started
+        at = stability_sweep(MODEL, SPEEDS, parameters=r.optimum)
+        assert at.critical_speed_mph == pytest.approx(r.objective, abs=1e-3)
+    a = max(runs, key=lambda r: r.objective)
+    assert a.optimum["delta_y_2"] == pytest.approx(0.40, abs=1e-6)
     grid = np.round(np.arange(0.05, 0.4001, 0.07), 10)
     best = (-np.inf, None)
     for d1 in grid:

@@ -82,9 +82,9 @@ def test_blended_density_speeds_and_a_clearance_between_the_blend_speeds():
             sens.parameters.index(name)]), name
 
 
-def _critical_speed(V0, sigma0, **overrides):
+def _critical_speed(V0, sigma0, half_width=0.5, **overrides):
     """The speed where the rightmost eigenvalue of the SL fixed point crosses zero, by Brent's method on direct
-    solves (independent of the sensitivity's Newton polish)."""
+    solves within ``half_width`` mph of ``V0`` (independent of the sensitivity's Newton polish)."""
     guess = {"s": sigma0}
 
     def real(V):
@@ -94,7 +94,7 @@ def _critical_speed(V0, sigma0, **overrides):
         guess["s"] = fp.sigma
         M, C, K = sl.matrices(sl.gains(fp.sigma))[:3]
         return modes(M, C, K)["eigenvalues"].real.max()
-    return brentq(real, V0 - 0.5, V0 + 0.5, xtol=1e-11)
+    return brentq(real, V0 - half_width, V0 + half_width, xtol=1e-11)
 
 
 def test_critical_speed_derivatives_equal_differences_of_located_crossings():
@@ -112,6 +112,26 @@ def test_critical_speed_derivatives_equal_differences_of_located_crossings():
         h = 1e-4 * P[name]
         fd = (_critical_speed(V0, s0, **{name: P[name] + h}) - _critical_speed(V0, s0, **{name: P[name] - h})) / (2 * h)
         assert sens.derivative("critical_speed_mph", name) == pytest.approx(fd, rel=1e-3, abs=1e-6 * V0 / P[name]), name
+
+
+def test_a_crossing_beside_the_folds_of_an_s_shaped_branch():
+    """A case the optimizer met (clearances 0.1685 and 0.1730 in on the leading and trailing axles): the branch
+    folds three times below its crossing, so it passes 67.6 mph on three sheets.  The polish starts on the sheet
+    whose rightmost mode is at the imaginary axis; a start interpolated by speed alone paired points of different
+    sheets and did not converge.  The crossing and its derivatives agree with Brent's method on direct solves
+    within 0.008 mph of it (the sheet folds back about 0.015 mph below the crossing)."""
+    over = {"delta_y_1": 0.16852114200276624, "delta_y_3": 0.1730091195620025}
+    sens = critical_speed_sensitivity(MODEL, np.arange(50.0, 91.0, 10.0), "heumann", "gaussian",
+                                      model_parameters=over, parameters=["delta_y_1", "delta_y_3"])
+    n = len(MODEL.nonlinearity_inputs)
+    V0, s0 = sens.values[-1], sens.values[:n]
+    assert 67.0 < V0 < 68.0 and abs(sens.values[sens.outputs.index("mode_real")]) < 1e-8
+    assert V0 == pytest.approx(_critical_speed(V0, s0, 0.008, **over), abs=1e-8)
+    for name in over:
+        h = 1e-4 * over[name]
+        up, down = _critical_speed(V0, s0, 0.008, **{**over, name: over[name] + h}), \
+            _critical_speed(V0, s0, 0.008, **{**over, name: over[name] - h})
+        assert sens.derivative("critical_speed_mph", name) == pytest.approx((up - down) / (2 * h), rel=1e-3), name
 
 
 def test_directions_stated_in_chapter_6():
