@@ -495,9 +495,7 @@ def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
     numpy.ndarray
         Shape (len(simulation.t), n_axles), front wheelset first [N].
     """
-    speed = simulation.inputs.get("speed_mph")
-    if not isinstance(speed, (int, float)):
-        raise ValueError("the simulation has no single speed (inputs['speed_mph']): a varying-speed run has none")
+    speed = _single_speed(simulation)
     if simulation.track is None:
         raise ValueError("the simulation carries no track input (simulation.track); rerun it with this railgen")
     if "wheel_rail_forces" not in model.manifest["functions"]:
@@ -508,6 +506,14 @@ def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
     Y = np.asarray(f(X.T, np.asarray(simulation.track, dtype=float).T, p, float(speed) * IN_S_PER_MPH,
                      np.asarray(geometry, dtype=float)))
     return -Y.T * N_PER_LBF
+
+
+def _single_speed(simulation) -> float:
+    """The speed [mph] of a run at one speed; a varying-speed run has none."""
+    speed = simulation.inputs.get("speed_mph")
+    if not isinstance(speed, (int, float)):
+        raise ValueError("the simulation has no single speed (inputs['speed_mph']): a varying-speed run has none")
+    return float(speed)
 
 
 def _uniform_rate(t) -> float:
@@ -552,9 +558,7 @@ def simulation_running_stability(model, simulation, truck: int = 1, *, method: s
     RunningStabilityResult
         Its ``location`` names the truck or wheelset.
     """
-    speed = simulation.inputs.get("speed_mph")
-    if not isinstance(speed, (int, float)):
-        raise ValueError("the simulation has no single speed (inputs['speed_mph']): a varying-speed run has none")
+    speed = _single_speed(simulation)
     fs = _uniform_rate(simulation.t)
     keep = np.asarray(simulation.t) >= float(start_s)
     v = float(speed) * M_S_PER_MPH
