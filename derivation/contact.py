@@ -5,6 +5,8 @@
   (left) and delta_R - phi (right).  Written with the vertical components n_L = N_L cos(delta_L + phi),
   n_R = N_R cos(delta_R - phi) as unknowns, the force is n (k''' -/+ tan(angle) j''').
 * Creep forces and moments (A.5) act in the wheel's contact plane: F = F'_x e1 + F'_y e2, M = M'_z e3.
+
+How the contact is modelled beyond the thesis's choices is a :class:`railgen.derivation.contact_model.ContactModel`.
 """
 from __future__ import annotations
 
@@ -42,3 +44,4 @@ creep_force_left = F_Lx * ax.e1L + F_Ly * ax.e2L
 creep_force_right = F_Rx * ax.e1R + F_Ry * ax.e2R
 creep_moment_left = M_Lz * ax.e3L
 creep_moment_right = M_Rz * ax.e3R
+

@@ -27,23 +27,29 @@ from .symbols import f11, f12, f22, f33
 __all__ = ["CreepLaw", "LINEAR_KALKER", "HEURISTIC_SATURATION", "POLACH", "CREEP_LAWS", "kalker_linear",
            "saturation_factor", "saturated_forces", "saturated_forces_numeric", "polach_factor", "polach_forces",
            "polach_friction", "slip_norm", "polach_factor_numeric", "polach_forces_numeric",
-           "polach_friction_numeric", "POLACH_DRY", "POLACH_WET", "creep_law"]
+           "polach_friction_numeric", "POLACH_DRY", "POLACH_WET", "creep_law", "CREEP_LAW_ALIASES"]
 
 
-def kalker_linear(xi_x, xi_y, xi_sp):
+def kalker_linear(xi_x, xi_y, xi_sp, coefficients=None, spin_moment: bool = True):
     """Linear (unlimited) Kalker creep forces (A.8.1-A.8.3).
 
     Parameters
     ----------
     xi_x, xi_y, xi_sp : sympy.Expr
         Longitudinal, lateral and spin creepage of one wheel.
+    coefficients : tuple of sympy.Expr, optional
+        (f11, f12, f22, f33) of this wheel; default the common symbols f_11, f_12, f_22, f_33 of the thesis.
+    spin_moment : bool
+        Keep the spin moment M_z (default); without it M_z = 0.
 
     Returns
     -------
     tuple of sympy.Expr
         ``(F_x, F_y, M_z)``: F_x = -f33 xi_x, F_y = -f11 xi_y - f12 xi_sp, M_z = f12 xi_y - f22 xi_sp.
     """
-    return -f33 * xi_x, -f11 * xi_y - f12 * xi_sp, f12 * xi_y - f22 * xi_sp
+    c11, c12, c22, c33 = coefficients if coefficients is not None else (f11, f12, f22, f33)
+    M_z = c12 * xi_y - c22 * xi_sp if spin_moment else sp.Integer(0)
+    return -c33 * xi_x, -c11 * xi_y - c12 * xi_sp, M_z
 
 
 def saturation_factor(F_bar):
@@ -322,16 +328,25 @@ class CreepLaw:
 
 LINEAR_KALKER = CreepLaw("linear_kalker", "A.8.1-A.8.3", False, "Kalker's linear theory, unlimited")
 HEURISTIC_SATURATION = CreepLaw("heuristic_saturation", "A.9.4-A.9.6", True,
-                                "linear Kalker forces limited by mu N (Vermeulen-Johnson cubic, A.9)")
+                                "linear Kalker forces limited by mu N (Vermeulen-Johnson cubic, A.9; the law of "
+                                "Shen, Hedrick and Elkins, 1983)")
 POLACH = CreepLaw("polach", "Polach, VSD 33 Suppl. (1999) 728-739; Wear 258 (2005) 992-1000", True,
                   "linear Kalker forces limited by Polach's method (reduction factors k_A, k_S, friction falling "
                   "with slip velocity)")
 CREEP_LAWS = {law.name: law for law in (LINEAR_KALKER, HEURISTIC_SATURATION, POLACH)}
 
 
+#: other names of the laws: the saturation of A.9 (the Vermeulen-Johnson cubic of the resultant of the linear
+#: forces, spin included in F_y) is the law Shen, Hedrick and Elkins published in 1983 (VSD 12 (1983) 79-83), which
+#: codes such as DYTSI call SHE
+CREEP_LAW_ALIASES = {"shen_hedrick_elkins": "heuristic_saturation", "she": "heuristic_saturation"}
+
+
 def creep_law(name: str) -> CreepLaw:
-    """Look up a creep law by name; an unknown name is an error that lists the known ones."""
+    """Look up a creep law by name (or an alias of :data:`CREEP_LAW_ALIASES`); an unknown name is an error that
+    lists the known ones."""
     try:
-        return CREEP_LAWS[name]
+        return CREEP_LAWS[CREEP_LAW_ALIASES.get(name, name)]
     except KeyError:
-        raise ValueError(f"unknown creep law {name!r}; known creep laws: {', '.join(CREEP_LAWS)}") from None
+        raise ValueError(f"unknown creep law {name!r}; known creep laws: {', '.join(CREEP_LAWS)} (and "
+                         f"{', '.join(CREEP_LAW_ALIASES)} for heuristic_saturation)") from None

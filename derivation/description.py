@@ -16,6 +16,8 @@ from pathlib import Path
 
 from railgen.contract import BODY_KINDS, description_hash
 
+from .contact_model import THESIS_CONTACT, ContactModel
+
 __all__ = ["DescriptionError", "Element", "VehicleDescription", "load_description", "default_description",
            "builtin_description",
            "ELEMENT_KINDS", "BODY_KINDS", "VARIANTS", "parse_quantity"]
@@ -35,6 +37,7 @@ DIMENSIONS = {
     "lateral_stiffness": (1, -1, 0), "angular_stiffness": (1, 1, 0),
     "lateral_damping": (1, -1, 1), "angular_damping": (1, 1, 1),
     "force_length": (1, 1, 0), "force_length2": (1, 2, 0), "inverse_speed": (0, -1, 1),
+    "pressure": (1, -2, 0), "acceleration": (0, 1, -2),
 }
 
 #: element kinds: their parameters and each parameter's dimension for a lateral (angular) element
@@ -166,6 +169,23 @@ class VehicleDescription:
         Where it was read from (for messages).
     builtin : bool
         A built-in vehicle of the package (checked against the package's description when loaded).
+    creep_law : str
+        The creep law its models have unless one is asked for (``[vehicle] creep_law``; default linear Kalker).
+    gravity_roll : bool
+        Whether the bodies' roll rows carry the gravitational (pendulum) stiffness of the static loads their
+        vertical springs carry, from the heights those springs act at (``[vehicle] gravity_roll``; on unless the
+        description says ``false``).
+    gravity : str or None
+        The parameter of the gravitational acceleration (``[vehicle] gravity``), needed with ``gravity_roll``.
+    contact : ContactModel
+        How the wheel/rail contact is modelled (``[contact]``; the thesis's by default).
+    shear_modulus : str or None
+        The parameter of the wheel/rail material's shear modulus G (``[contact] shear_modulus``), for creep
+        coefficients from a table.
+    geometry : str or None
+        The vehicle's own wheel/rail geometry (``[contact] geometry``, a geometry specification such as
+        ``rsgeo:FILE``, relative files read from the description's folder): the default of every analysis that
+        needs one.
     text_hash : str
         SHA-256 of the canonical JSON of the description (for the generated models' manifest).
     """
@@ -181,6 +201,21 @@ class VehicleDescription:
     source: str = "<description>"
     raw: dict = field(default_factory=dict, repr=False, compare=False)
     builtin: bool = False
+    creep_law: str = "linear_kalker"
+    gravity_roll: bool = False
+    gravity: str | None = None
+    contact: ContactModel = THESIS_CONTACT
+    shear_modulus: str | None = None
+    geometry: str | None = None
+
+    @property
+    def folder(self) -> Path | None:
+        """The folder of the description's file (relative paths in it, such as its ``[contact] geometry``, are
+        read from there); None for a built-in vehicle or a description not read from a file."""
+        if self.builtin:
+            return None
+        p = Path(self.source)
+        return p.parent if p.suffix == ".toml" and p.exists() else None
 
     @property
     def text_hash(self) -> str:
@@ -264,18 +299,44 @@ def _check_roles(table: dict, roles: dict, params_raw: dict, dims: dict, source:
     return out
 
 
+#: a number followed by a name: a quantity such as ``0.3 m`` or ``300 mm`` inside a length expression
+_NUMBER_NAME = r"(?<![A-Za-z_0-9.])(\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)\s*([A-Za-z_][A-Za-z_0-9]*)"
+
+
+def _length_expression(v, params_raw: dict, source: str, entry: str, dims: dict | None = None) -> str:
+    """A length as an expression of parameters and numbers with units (``"-(h2 - s2)"``, ``"a + l1 + 0.3 m"``),
+    checked, with every quantity converted to inches: the expression the assembly reads."""
+    import re
+    if not isinstance(v, str):
+        raise DescriptionError(source, entry, f"{v!r}: expected a length, a parameter expression string such as "
+                               "\"-(h2 - s2)\" (numbers may carry a unit: \"a + 0.3 m\")")
+
+    def convert(m):
+        number, name = m.group(1), m.group(2)
+        if name in params_raw:
+            return f"{number}*{name}"                           # a number times a parameter
+        try:
+            inches = parse_quantity(f"{number} {name}", "length", source, entry)
+        except DescriptionError:
+            raise DescriptionError(source, entry, f"{v!r}: {number} {name} is neither a length (a number with a "
+                                   f"unit) nor a number times a parameter of [parameters]") from None
+        return f"({inches!r})"
+
+    text = re.sub(_NUMBER_NAME, convert, v)
+    numbers = r"(?<![A-Za-z_0-9.])(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
+    for ref in _parameter_refs(re.sub(numbers, " ", text)):
+        if ref not in params_raw:
+            raise DescriptionError(source, entry, f"position {v!r} uses {ref!r}, not defined in [parameters] (nor "
+                                   "a unit after a number: write a quantity as \"0.3 m\")")
+        if dims is not None:
+            dims.setdefault(ref, set()).add("length")
+    return text
+
+
 def _check_positions(values, params_raw: dict, source: str, entry: str, dims: dict | None = None) -> tuple:
     if not isinstance(values, list) or not values:
         raise DescriptionError(source, entry, "expected a non-empty list of positions (parameter expressions)")
-    for v in values:
-        if not isinstance(v, str):
-            raise DescriptionError(source, entry, f"position {v!r}: expected a parameter expression string")
-        for ref in _parameter_refs(v):
-            if ref not in params_raw:
-                raise DescriptionError(source, entry, f"position {v!r} uses {ref!r}, not defined in [parameters]")
-            if dims is not None:
-                dims.setdefault(ref, set()).add("length")
-    return tuple(values)
+    return tuple(_length_expression(v, params_raw, source, entry, dims) for v in values)
 
 
 def parse_description(raw: dict, source: str = "<description>") -> VehicleDescription:
@@ -292,8 +353,10 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
                          optional=("bolster_yaw_inertia",))
     truck["centres"] = _check_positions(truck_raw.get("centres"), params_raw, source, "truck.centres", dims)
     truck["axles"] = _check_positions(truck_raw.get("axles"), params_raw, source, "truck.axles", dims)
+    contact, shear_modulus, geometry = _contact(raw, params_raw, dims, source)
+    creep_table = contact.creep_coefficients == "table"
     wheelset = _check_roles(_table(raw, "wheelset", source), _WHEELSET_ROLES, params_raw, dims, source, "wheelset",
-                            optional=_WHEELSET_OPTIONAL)
+                            optional=_WHEELSET_OPTIONAL + (("f11", "f12", "f22", "f33") if creep_table else ()))
 
     elements = []
     names = set()
@@ -334,11 +397,17 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
                                    "longitudinally (a yaw damper)")
         spacing = e.get("lateral_spacing")
         if direction in SPACED_DIRECTIONS:
-            if not isinstance(spacing, str) or spacing not in params_raw:
+            if not isinstance(spacing, str):
                 raise DescriptionError(source, f"{entry}.lateral_spacing", f"a {direction} element needs "
-                                       "'lateral_spacing': the name of a parameter (a length), the distance of "
-                                       "each element of the left/right pair from the centre line")
-            dims.setdefault(spacing, set()).add("length")
+                                       "'lateral_spacing': a length (a parameter, or an expression such as "
+                                       "\"a + l1\"), the distance of each element of the left/right pair from the "
+                                       "centre line")
+            try:
+                spacing = _length_expression(spacing, params_raw, source, f"{entry}.lateral_spacing", dims)
+            except DescriptionError as exc:
+                raise DescriptionError(source, f"{entry}.lateral_spacing", f"a {direction} element needs "
+                                       "'lateral_spacing': a length, the distance of each element of the left/right "
+                                       f"pair from the centre line; {str(exc).split('] ', 1)[-1]}") from None
             if direction == "vertical" and "bolster" in between:
                 raise DescriptionError(source, f"{entry}.direction", "the bolster has only a yaw degree of freedom")
         elif spacing is not None:
@@ -348,8 +417,11 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
         if isinstance(count, bool) or not isinstance(count, int) or count < 1:
             raise DescriptionError(source, f"{entry}.count", f"expected a positive whole number of identical "
                                    f"elements in parallel, got {count!r}")
+        if "heights" in e and direction not in ("lateral", "vertical"):
+            raise DescriptionError(source, f"{entry}.heights", f"only lateral and vertical elements have heights "
+                                   f"(where they act on each body), not a {direction} one")
         heights = e.get("heights", ["0", "0"])
-        if direction == "lateral":
+        if direction in ("lateral", "vertical"):
             heights = _check_positions(heights, params_raw, source, f"{entry}.heights", dims)
             if len(heights) != 2:
                 raise DescriptionError(source, f"{entry}.heights", "expected two heights, one per body")
@@ -395,9 +467,97 @@ def parse_description(raw: dict, source: str = "<description>") -> VehicleDescri
     level = vehicle.get("level", "thesis")
     if not isinstance(level, str):
         raise DescriptionError(source, "vehicle.level", f"expected the name of a level (a string), got {level!r}")
+    creep_law = _vehicle_creep_law(vehicle, source)
+    if contact.needs_general and level != "general":
+        raise DescriptionError(source, "contact", f"creep coefficients or contact points that follow a table need "
+                               f"level = \"general\" in [vehicle] (the levels below assume the thesis's contact); "
+                               f"the description has level {level!r}")
+    gravity_roll, gravity = _gravity(vehicle, params_raw, dims, elements, source)
+    if gravity_roll:
+        for k, e in enumerate(raw.get("elements", [])):
+            if e.get("direction") == "vertical" and e.get("kind") == "spring" and "heights" not in e:
+                raise DescriptionError(source, f"elements[{k}] '{e.get('name')}'.heights", "with gravity_roll (on "
+                                       "unless [vehicle] says gravity_roll = false) a vertical spring says where it "
+                                       "acts: heights = [its height above the first body's c.g., above the "
+                                       "second's], for the roll moments of the static load it carries")
+    unknown = set(vehicle) - {"name", "title", "level", "creep_law", "gravity_roll", "gravity"}
+    if unknown:
+        raise DescriptionError(source, "vehicle", f"unknown entries {sorted(unknown)}; expected name, title, level, "
+                               "creep_law, gravity_roll, gravity")
     return VehicleDescription(name=vehicle["name"], title=vehicle.get("title", vehicle["name"]), level=level,
                               parameters=parameters, carbody=carbody, truck=truck, wheelset=wheelset,
-                              elements=tuple(elements), source=source, raw=raw)
+                              elements=tuple(elements), source=source, raw=raw, creep_law=creep_law,
+                              gravity_roll=gravity_roll, gravity=gravity, contact=contact,
+                              shear_modulus=shear_modulus, geometry=geometry)
+
+
+def _vehicle_creep_law(vehicle: dict, source: str) -> str:
+    """``[vehicle] creep_law``: the creep law of the vehicle's models unless one is asked for."""
+    from .creep import CREEP_LAW_ALIASES, CREEP_LAWS
+    law = vehicle.get("creep_law", "linear_kalker")
+    if not isinstance(law, str) or CREEP_LAW_ALIASES.get(law, law) not in CREEP_LAWS:
+        raise DescriptionError(source, "vehicle.creep_law", f"unknown creep law {law!r}; known: "
+                               f"{', '.join(CREEP_LAWS)}")
+    return CREEP_LAW_ALIASES.get(law, law)
+
+
+def _contact(raw: dict, params_raw: dict, dims: dict, source: str):
+    """``[contact]``: the :class:`ContactModel`, the shear modulus parameter and the vehicle's own geometry."""
+    table = raw.get("contact", {})
+    if not isinstance(table, dict):
+        raise DescriptionError(source, "contact", "expected a table [contact]")
+    known = ("creep_coefficients", "shear_modulus", "spin_moment", "contact_position", "roll_lever", "geometry")
+    unknown = set(table) - set(known)
+    if unknown:
+        raise DescriptionError(source, "contact", f"unknown entries {sorted(unknown)}; expected {', '.join(known)}")
+    try:
+        contact = ContactModel(creep_coefficients=table.get("creep_coefficients", "constant"),
+                               spin_moment=table.get("spin_moment", True),
+                               contact_position=table.get("contact_position", "nominal"),
+                               roll_lever=table.get("roll_lever", "exact"))
+    except ValueError as exc:
+        raise DescriptionError(source, "contact", str(exc)) from None
+    G = table.get("shear_modulus")
+    if contact.creep_coefficients == "table":
+        if not isinstance(G, str) or G not in params_raw:
+            raise DescriptionError(source, "contact.shear_modulus", "creep coefficients from a table need "
+                                   "'shear_modulus': the name of a parameter (a pressure, e.g. \"82.7 GPa\"), the "
+                                   "wheel/rail material's shear modulus G of Kalker's coefficients")
+        dims.setdefault(G, set()).add("pressure")
+    elif G is not None:
+        raise DescriptionError(source, "contact.shear_modulus", "only creep_coefficients = \"table\" uses a shear "
+                               "modulus (the constant coefficients are the description's f11..f33)")
+    geometry = table.get("geometry")
+    if geometry is not None and (not isinstance(geometry, str) or not geometry):
+        raise DescriptionError(source, "contact.geometry", "expected a geometry specification (a string such as "
+                               "\"rsgeo:FILE\" or \"pair:WHEEL,RAIL\")")
+    return contact, G, geometry
+
+
+def _gravity(vehicle: dict, params_raw: dict, dims: dict, elements: list, source: str):
+    """``[vehicle] gravity_roll`` (default on) and ``gravity``; with gravity_roll, every vertical spring must say
+    the heights it acts at."""
+    on = vehicle.get("gravity_roll", True)
+    if not isinstance(on, bool):
+        raise DescriptionError(source, "vehicle.gravity_roll", f"expected true or false, got {on!r}")
+    g = vehicle.get("gravity")
+    if not on:
+        if g is not None and (not isinstance(g, str) or g not in params_raw):
+            raise DescriptionError(source, "vehicle.gravity", f"parameter {g!r} is not defined in [parameters]")
+        if isinstance(g, str):
+            dims.setdefault(g, set()).add("acceleration")
+        return False, g
+    if not isinstance(g, str) or g not in params_raw:
+        raise DescriptionError(source, "vehicle.gravity", "gravity_roll (on unless [vehicle] says gravity_roll = "
+                               "false) needs 'gravity': the name of a parameter, the gravitational acceleration "
+                               "(e.g. g = \"9.81 m/s^2\"), for the weights the vertical springs carry")
+    dims.setdefault(g, set()).add("acceleration")
+    springs = [e for e in elements if e.direction == "vertical" and e.kind == "spring"]
+    if not springs:
+        raise DescriptionError(source, "vehicle.gravity_roll", "no vertical spring carries the bodies: give the "
+                               "vertical springs (direction = \"vertical\", with lateral_spacing and heights) or "
+                               "set gravity_roll = false")
+    return True, g
 
 
 def load_description(path) -> VehicleDescription:

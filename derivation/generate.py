@@ -3,13 +3,16 @@
 Functions (each self-describing: input and output names; the manifest lists the order of states, inputs,
 parameters, gains and geometry columns):
 
-* ``rhs(x, u, p, V, geometry) -> xdot``: the nonlinear first-order right-hand side, x = [q; q_dot; e] (q the
+* ``rhs_local(x, u, p, V, g) -> xdot``: the nonlinear first-order right-hand side, x = [q; q_dot; e] (q the
   coordinates with inertia, e the internal first-order ones: damper strokes of series spring-dampers),
-  u = [u_1..u_n; u_1_dot..u_n_dot] (the alignment at each axle and its rate), ``geometry`` the wheel/rail table
-  (rows: excursion grid of the manifest; columns r_L, r_R, delta_L, delta_R, phi), read by linear interpolation;
-* its Jacobians in x and u are made from the saved ``rhs`` by CasADi AD when a model is loaded
+  u = [u_1..u_n; u_1_dot..u_n_dot] (the alignment at each axle and its rate), ``g`` the wheel/rail geometry at
+  every axle's excursion (per axle the manifest's ``geometry_columns``, then d phi / d dy).  The table that gives g
+  is bound when the model is loaded: :meth:`railgen.models.GeneratedModel.on_geometry` for any
+  :class:`railgen.geometry.WheelRailTable` (its own grid and interpolation), and ``model.rhs(x, u, p, V,
+  geometry)`` for a table on the manifest's default grid read by linear interpolation;
+* its Jacobians in x and u are made by CasADi AD when a model is loaded
   (:meth:`railgen.models.GeneratedModel.rhs_jacobian`), rather than stored (they are large);
-* ``wheel_rail_forces(x, u, p, V, geometry) -> Y``: per wheelset, the lateral force of the rails on it in the
+* ``wheel_rail_forces_local(x, u, p, V, g) -> Y``: per wheelset, the lateral force of the rails on it in the
   track plane (creep and normal forces of both wheels, lbf); the track shifting force sum Y of EN 14363 is its
   negative;
 * ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their DESIGN.md names;
@@ -33,6 +36,7 @@ import numpy as np
 import sympy as sp
 
 from railgen.contract import GEOMETRY_COLUMNS, StateRole, UNITS
+from railgen.geometry import default_grid_lookup
 from railgen.contract import __version__ as _railgen_version
 from railgen.models import DESCRIPTION_FILE, derivation_sources_hash, model_key
 
@@ -45,7 +49,7 @@ __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETR
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs", "wheel_rail_forces", "z", "eqlin", "delays", "geometry_functions", "element_inputs",
+FUNCTION_NAMES = ("rhs_local", "wheel_rail_forces_local", "z", "eqlin", "delays", "geometry_functions", "element_inputs",
                   "eqlin_elements", "geometry_at")
 
 
@@ -82,17 +86,14 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     core = ca.Function("rhs_core", [q, qd, u, ud, p, V, geo], [M_expr, f_expr],
                        ["q", "q_dot", "u", "u_dot", "p", "V", "geometry_at_axles"], ["M", "f"])
     diagonal = M_expr.sparsity().is_diag() if M_expr.nnz() else True
-    n_grid = len(GEOMETRY_GRID)
-    look = _lookup()
     n_x = 2 * n2 + len(first)
     X = ca.MX.sym("x", n_x)
     U = ca.MX.sym("u", 2 * m)
     P = ca.MX.sym("p", len(model.parameters))
     VV = ca.MX.sym("V")
-    G = ca.MX.sym("geometry", n_grid, len(GEOMETRY_COLUMNS))
-    roles = model.coordinate_roles
-    lateral_index = [next(k for k, r_ in enumerate(roles) if (r_.body, r_.dof, r_.index) == ("wheelset", "lateral", i))
-                     for i in range(1, m + 1)]
+    # the wheel/rail geometry at every axle's excursion: per axle the model's geometry columns, then d phi / d dy;
+    # the table that gives it is bound when the model is loaded (railgen.models.GeneratedModel.on_geometry)
+    GA = ca.MX.sym("g", len(model.geometry))
     # the state x = [q (inertial); q_dot (inertial); e (internal)] as full coordinate and rate vectors
     q_full = [None] * n
     qd_full = [None] * n
@@ -101,21 +102,21 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     for j, k in enumerate(first):
         q_full[k], qd_full[k] = X[2 * n2 + j], 0
     Q_full = ca.vertcat(*q_full)
-    geo_vals = []
-    for i in range(m):
-        geo_vals += _geometry_at(look, Q_full[lateral_index[i]] - U[i], G)
-    Mx, fx = core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, ca.vertcat(*geo_vals))
+    Mx, fx = core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, GA)
     w_x = -fx / ca.diag(Mx) if diagonal else -ca.solve(Mx, fx)
     xdot = ca.vertcat(X[n2:2 * n2], w_x)
-    in_names = ["x", "u", "p", "V", "geometry"]
-    rhs = ca.Function("rhs", [X, U, P, VV, G], [xdot], in_names, ["xdot"])
-    funcs = {"rhs": rhs.expand()}      # one SX graph: the table lookups become SX instructions (fast, batchable)
-    # the rails' lateral force on each wheelset, from the same state and lookups as the rhs
+    in_names = ["x", "u", "p", "V", "g"]
+    # saved as MX graphs around the SX core: bound to a table's lookup on load, the whole is expanded into one SX
+    # graph then (fast, batchable), the same graph a single expansion of lookup and core gives
+    funcs = {"rhs_local": ca.Function("rhs_local", [X, U, P, VV, GA], [xdot], in_names, ["xdot"])}
+    # the rails' lateral force on each wheelset, from the same state and geometry as the rhs
     Y = to_casadi(model.wheel_rail_forces, mapping, cache)
     y_core = ca.Function("wheel_rail_core", [q, qd, u, ud, p, V, geo], [Y])
-    Y_x = y_core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, ca.vertcat(*geo_vals))
-    funcs["wheel_rail_forces"] = ca.Function("wheel_rail_forces", [X, U, P, VV, G], [Y_x], in_names,
-                                             ["Y"]).expand()
+    Y_x = y_core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, GA)
+    funcs["wheel_rail_forces_local"] = ca.Function("wheel_rail_forces_local", [X, U, P, VV, GA], [Y_x], in_names,
+                                                   ["Y"])
+    n_grid = len(GEOMETRY_GRID)
+    look = _lookup()
 
     # --- nonlinearity inputs ------------------------------------------------------------------------------------
     zs = to_casadi(list(model.nonlinearity_inputs.values()), mapping, cache)
@@ -145,24 +146,14 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
 
 
 def _lookup() -> ca.Function:
-    """``lookup(dy, values) -> (value, slope)``: a geometry column read by linear interpolation at the excursion,
-    and its slope."""
-    grid = list(GEOMETRY_GRID)
-    table = ca.interpolant("geometry_table", "linear", [grid], 1)
-    # d phi / d dy: the table's differences at the cell midpoints, read by a second linear interpolant (the
-    # derivative of a linear interpolant is piecewise constant, and differentiating that again breaks AD)
-    h_grid = grid[1] - grid[0]
-    mid = list(np.asarray(GEOMETRY_GRID[:-1]) + h_grid / 2)
-    slope_table = ca.interpolant("geometry_slope", "linear", [mid], 1)
-    xs, vs = ca.MX.sym("dy"), ca.MX.sym("values", len(grid))
-    return ca.Function("lookup", [xs, vs], [table(xs, vs), slope_table(xs, (vs[1:] - vs[:-1]) / h_grid)],
-                       ["dy", "values"], ["value", "slope"])
+    """The default grid's parametric lookup (:func:`railgen.geometry.default_grid_lookup`)."""
+    return default_grid_lookup(GEOMETRY_GRID)
 
 
-def _geometry_at(look, dy, G) -> list:
-    """The five geometry columns and d phi / d dy at excursion ``dy`` (the per-axle geometry symbols' values)."""
+def _geometry_at(look, dy, G, columns) -> list:
+    """The geometry columns and d phi / d dy at excursion ``dy`` (the per-axle geometry symbols' values)."""
     vals = []
-    for c, col in enumerate(GEOMETRY_COLUMNS):
+    for c, col in enumerate(columns):
         value, slope = look(dy, G[:, c])
         vals.append(value)
         if col == "phi":
@@ -179,7 +170,7 @@ def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qd
     out = {}
     zin = to_casadi(list(model.element_inputs.values()), mapping, cache)
     out["element_inputs"] = ca.Function("element_inputs", [xq, uu, p], [zin], ["x", "u", "p"], ["z"])
-    per_axle = len(GEOMETRY_COLUMNS) + 1
+    per_axle = len(model.geometry_columns) + 1
     for el in model.elements:
         i = el["wheelset"]
         geo_syms = model.geometry[(i - 1) * per_axle:i * per_axle]
@@ -198,8 +189,9 @@ def _element_functions(model: VehicleModel, mapping, cache, xq, uu, p, q, qd, qd
         h = to_casadi(outputs, local, {})
         out[f"element_{el['name']}"] = ca.Function(f"element_{el['name']}", [zs, cs], [h], ["z", "c"], ["h"])
     dy = ca.MX.sym("dy")
-    G = ca.MX.sym("geometry", n_grid, len(GEOMETRY_COLUMNS))
-    out["geometry_at"] = ca.Function("geometry_at", [dy, G], [ca.vertcat(*_geometry_at(look, dy, G))],
+    G = ca.MX.sym("geometry", n_grid, len(model.geometry_columns))
+    out["geometry_at"] = ca.Function("geometry_at", [dy, G], [ca.vertcat(*_geometry_at(look, dy, G,
+                                                                                     model.geometry_columns))],
                                      ["dy", "geometry"], ["g"]).expand()
     gains, mg = _sx(model.element_gains)
     rl = to_casadi(model.element_residuals, {**mapping, **mg}, {})     # own memo: the gain symbols are new
@@ -277,6 +269,14 @@ def _geometry_functions(model: VehicleModel) -> ca.Function:
     return ca.Function("geometry_functions", [g, a], [out], ["geometry_row", "a"], ["values"])
 
 
+def _description_file(description) -> str | None:
+    """The resolved path of the TOML file a (not built-in) description was read from, or None."""
+    if description.builtin:
+        return None
+    p = Path(description.source)
+    return str(p.resolve()) if p.suffix == ".toml" and p.is_file() else None
+
+
 def _versions() -> dict:
     return {"casadi": ca.__version__, "sympy": sp.__version__, "railgen": _railgen_version}
 
@@ -298,6 +298,9 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
     functions = functions or build_functions(model)
     folder = Path(out_dir) / model.name
     folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.glob("*.casadi"):                  # a function an older generation wrote and this one does not
+        if old.stem not in functions:
+            old.unlink()
     files = {}
     for name, f in functions.items():
         path = folder / f"{name}.casadi"
@@ -322,6 +325,8 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "key": model_key(model.description.text_hash, model.variant, model.level, model.creep_law),
         "builtin": bool(model.description.builtin),
         "description_source": model.description.source if model.description.builtin else DESCRIPTION_FILE,
+        # the file a user's description was read from: a model whose file has changed since is stale
+        "description_file": _description_file(model.description),
         "description_hash": model.description.text_hash,
         "derivation_hash": derivation_sources_hash(),
         "versions": _versions(),
@@ -340,7 +345,7 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "elements": element_manifest(model),
         "element_inputs": list(model.element_inputs or {}),
         "element_gains": [str(g) for g in model.element_gains or []],
-        "geometry_columns": list(GEOMETRY_COLUMNS),
+        "geometry_columns": list(model.geometry_columns),
         "geometry_functions": list(GEOMETRY_FUNCTION_NAMES),
         "geometry_grid": {"start": float(GEOMETRY_GRID[0]), "stop": float(GEOMETRY_GRID[-1]),
                           "n": int(len(GEOMETRY_GRID))},
@@ -352,7 +357,7 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
 
 
 def generate(description, variants=("half", "full"), level: str | None = None, out_dir=None,
-             creep_law: str = "linear_kalker") -> list[Path]:
+             creep_law: str | None = None) -> list[Path]:
     """Assemble, generate and save the models of a description; returns the model folders.
 
     Parameters
@@ -363,8 +368,9 @@ def generate(description, variants=("half", "full"), level: str | None = None, o
         Wheelset level (default: the description's).
     out_dir : path, optional
         Default: the user cache (:func:`railgen.contract.models_cache_dir`); never the installed package.
-    creep_law : str
-        ``linear_kalker`` or ``heuristic_saturation`` (level ``general`` only).
+    creep_law : str, optional
+        ``linear_kalker``, ``heuristic_saturation`` or ``polach`` (the saturated laws at level ``general`` only);
+        default the description's (``[vehicle] creep_law``).
 
     Returns
     -------

@@ -102,16 +102,17 @@ def _spin_creepage(e3_body: sp.Matrix, e3: sp.Matrix) -> sp.Expr:
     return (phidot * ax.i2.dot(e3) + spin * sp.Matrix([0, 1, 0]).dot(e3_body) + psidot * ax.k3.dot(e3)) / V
 
 
-def reduced_creepages(small_contact_angles: bool = False) -> dict[str, sp.Expr]:
+def reduced_creepages(small_contact_angles: bool = False, contact_shift: bool = False) -> dict[str, sp.Expr]:
     """Creepages for small yaw and roll and small vertical velocity (A.7.10, A.7.11), or also small contact angles
     (A.7.12, A.7.13).
 
     Derived from the exact material-point velocities: contact shifts dropped, the contact points' vertical velocity
     (zdot + a phidot, A.7.8) neglected, then first order in the yaw and roll angles, their rates, and the lateral
     and vertical velocities over V.  With ``small_contact_angles`` the inclinations are small too (first order in
-    delta_L, delta_R with phi).
+    delta_L, delta_R with phi).  With ``contact_shift`` the contact points stay where their shifts s_L, s_R put
+    them (at a - s_L and -(a + s_R) from the centre, A.3.6b).
     """
-    no_shift = {s_L: 0, s_R: 0}
+    no_shift = {} if contact_shift else {s_L: 0, s_R: 0}
     arm_L, arm_R = contact_arm_left.subs(no_shift), contact_arm_right.subs(no_shift)
     vL, vR = _contact_velocity_horizontal(arm_L), _contact_velocity_horizontal(arm_R)
     raw = {

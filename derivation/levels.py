@@ -21,7 +21,8 @@ from .creep import creep_law as _creep_law
 from .creep import kalker_linear, polach_forces, polach_friction, saturated_forces, slip_norm
 from .kinematics import reduced_creepages
 from .ordering import drop_nonlinear_kinematics, leading_order
-from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETRY, I_wx, I_wy, L_A, M, f11, f12,
+from .contact_model import THESIS_CONTACT, ContactModel
+from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETRY, WHEEL_CREEP, I_wx, I_wy, L_A, M, f11, f12,
                       f22, f33, k_A, k_S, A_mu, B_mu, V, Delta, Delta_1, Delta_2, Delta_3, Delta_4,
                       Delta_L, Delta_N, Delta_psi, F_Lx, F_Ly, F_Rx, F_Ry, F_susp_y, M_Lz, M_Rz, M_susp_z, a, a1,
                       delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, r0, r_L, r_m, r_R, s_L, s_R, y, y_r,
@@ -151,6 +152,8 @@ class WheelsetEquations:
     creep_forces : dict
         At the ``general`` level with a creep law: creep force symbol -> its expression in the motion and geometry
         (creepages A.7.10-A.7.11; for the saturation, normal loads from A.4.5-A.4.6).  Empty otherwise.
+    contact : railgen.derivation.contact.ContactModel
+        How the contact is modelled beyond the level (the thesis's by default).
     """
 
     level: Level
@@ -160,6 +163,7 @@ class WheelsetEquations:
     track_inputs: dict = field(default_factory=dict)
     creep_law: str = "linear_kalker"
     creep_forces: dict = field(default_factory=dict)
+    contact: ContactModel = THESIS_CONTACT
 
     def with_creep_forces(self, which: str) -> sp.Expr:
         """The ``lateral`` or ``yaw`` residual with the creep forces replaced by the level's creep law."""
@@ -309,24 +313,28 @@ def _recognise(coeff: sp.Expr) -> sp.Expr:
 
 
 # --- the derivations ---------------------------------------------------------------------------------------------
-def _linear_creep_forces(creepages: dict) -> dict:
-    Fx, Fy, Mz = kalker_linear(creepages["xi_xL"], creepages["xi_yL"], creepages["xi_spL"])
-    Gx, Gy, Nz = kalker_linear(creepages["xi_xR"], creepages["xi_yR"], creepages["xi_spR"])
+def _linear_creep_forces(creepages: dict, spin_moment: bool = True, per_wheel: bool = False) -> dict:
+    """Kalker's linear forces of both wheels (A.8.1-A.8.3): common coefficients f_ij, or each wheel's own
+    (``per_wheel``: :data:`railgen.derivation.symbols.WHEEL_CREEP`); the spin moments zero without
+    ``spin_moment``."""
+    cL, cR = (WHEEL_CREEP["L"], WHEEL_CREEP["R"]) if per_wheel else (None, None)
+    Fx, Fy, Mz = kalker_linear(creepages["xi_xL"], creepages["xi_yL"], creepages["xi_spL"], cL, spin_moment)
+    Gx, Gy, Nz = kalker_linear(creepages["xi_xR"], creepages["xi_yR"], creepages["xi_spR"], cR, spin_moment)
     return {F_Lx: Fx, F_Ly: Fy, M_Lz: Mz, F_Rx: Gx, F_Ry: Gy, M_Rz: Nz}
 
 
-def _general() -> tuple[sp.Expr, sp.Expr]:
-    g = general_equations()
+def _general(spin_moment: bool = True, contact_shift: bool = False, roll_lever: str = "exact"):
+    g = general_equations(contact_shift, roll_lever)
     return g.lateral, g.yaw
 
 
-def _linear_creep() -> tuple[sp.Expr, sp.Expr]:
+def _linear_creep(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     lat, yaw_ = _general()
     xi = reduced_creepages(small_contact_angles=False)                                 # A.7.10, A.7.11
     xi = {k: sp.expand(v).subs({r_L * phidot: r0 * phidot, r_R * phidot: r0 * phidot}) for k, v in xi.items()}
     common = {r_L * Delta_psi: a * (Delta_N - 1), r_R * Delta_psi: a * (Delta_N - 1)}   # common normal-load factor
     lat = sp.expand(lat).subs(common)
-    forces = _linear_creep_forces(xi)
+    forces = _linear_creep_forces(xi, spin_moment)
     out = []
     for eq in (lat, yaw_):
         e = drop_nonlinear_kinematics(sp.expand(eq.subs(forces)))
@@ -334,9 +342,9 @@ def _linear_creep() -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _thesis() -> tuple[sp.Expr, sp.Expr]:
+def _thesis(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     out = []
-    for eq in _derived("linear_creep"):
+    for eq in _derived("linear_creep", spin_moment):
         groups = {}
         for mono, coeff in _groups(eq).items():
             even = sp.expand((coeff + _mirror(coeff)) / 2)
@@ -346,9 +354,9 @@ def _thesis() -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _small_angle() -> tuple[sp.Expr, sp.Expr]:
+def _small_angle(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     lat, yaw_ = (_expand_named(e, _definitions()) for e in _general())
-    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=True))   # A.7.12, A.7.13
+    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=True), spin_moment)   # A.7.12, A.7.13
     out = []
     for eq in (lat, yaw_):
         e = drop_nonlinear_kinematics(sp.expand(eq.subs(forces)))
@@ -357,21 +365,21 @@ def _small_angle() -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _linear_profile() -> tuple[sp.Expr, sp.Expr]:
+def _linear_profile(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     profile = {r_L: r_m + lam * dy, r_R: r_m - lam * dy,                              # A.8.17
                delta_L: delta_m + Delta / a * dy, delta_R: delta_m - Delta / a * dy,
                phi: a1 / a * dy, phidot: a1 / a * (ydot - y_rdot)}
     hide = {r_m: sp.Symbol("_rm"), delta_m: sp.Symbol("_dm")}
     out = []
-    for eq in _derived("small_angle"):
+    for eq in _derived("small_angle", spin_moment):
         e = eq.xreplace(profile).xreplace(hide).xreplace({dy: y - y_r})
         out.append(sp.expand(e.xreplace({v: k for k, v in hide.items()})))
     return tuple(out)
 
 
-def _conical() -> tuple[sp.Expr, sp.Expr]:
+def _conical(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     cone = {Delta: 0, r_m: r0, delta_m: delta0}                                          # A.8.20
-    return tuple(sp.expand(eq.xreplace(cone)) for eq in _derived("linear_profile"))
+    return tuple(sp.expand(eq.xreplace(cone)) for eq in _derived("linear_profile", spin_moment))
 
 
 _DERIVE = {"general": _general, "linear_creep": _linear_creep, "thesis": _thesis, "small_angle": _small_angle,
@@ -379,8 +387,11 @@ _DERIVE = {"general": _general, "linear_creep": _linear_creep, "thesis": _thesis
 
 
 @lru_cache(maxsize=None)
-def _derived(name: str) -> tuple[sp.Expr, sp.Expr]:
-    return _DERIVE[name]()
+def _derived(name: str, spin_moment: bool = True, contact_shift: bool = False,
+             roll_lever: str = "exact") -> tuple[sp.Expr, sp.Expr]:
+    if name == "general":
+        return _general(spin_moment, contact_shift, roll_lever)
+    return _DERIVE[name](spin_moment)
 
 
 def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:
@@ -389,30 +400,37 @@ def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:
     return {"u_L": track[0], "u_psi": track[1]}
 
 
-def general_creep_forces(law: str) -> dict:
+def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT) -> dict:
     """Creep forces of the general level under a creep law, from the creepages of A.7.10-A.7.11.
 
     Parameters
     ----------
     law : {"linear_kalker", "heuristic_saturation", "polach"}
         ``linear_kalker``: A.8.1-A.8.3.  ``heuristic_saturation``: the same forces limited by mu N (A.9.4-A.9.6)
-        with the static normal loads N = n / cos(inclination) of A.4.5, A.4.6.  ``polach``: the same forces
+        with the static normal loads N = n / cos(inclination) of A.4.5, A.4.6 (the Vermeulen-Johnson cubic of the
+        resultant with the spin in F_y: the law of Shen, Hedrick and Elkins).  ``polach``: the same forces
         limited by Polach's method (:func:`railgen.derivation.creep.polach_forces`) with the same normal loads, the
         reduction factors ``k_A``, ``k_S`` and the friction mu_0 ((1 - A) exp(-B w) + A) (symbols ``mu``,
         ``A_mu``, ``B_mu``) at each wheel's slip velocity w = V |xi| of its translational creepages
         (:func:`railgen.derivation.creep.slip_norm`; spin excluded, as Polach's w = V s).
+    contact : ContactModel
+        Each wheel's own coefficients (``creep_coefficients = "table"``: the symbols of
+        :data:`railgen.derivation.symbols.WHEEL_CREEP`), the spin moment or none, the contact points at their
+        shifted positions (``contact_position = "table"``: creepages and normal loads with s_L, s_R).
 
     Returns
     -------
     dict
-        Creep force symbol (F'_Lx, ..., M'_Rz) -> expression; the spin moments are linear under every law.
+        Creep force symbol (F'_Lx, ..., M'_Rz) -> expression; the spin moments are linear under every law (zero
+        without the spin moment).
     """
     law_ = _creep_law(law)
-    xi = reduced_creepages(small_contact_angles=False)
-    forces = _linear_creep_forces(xi)
+    shift = contact.contact_position == "table"
+    xi = reduced_creepages(small_contact_angles=False, contact_shift=shift)
+    forces = _linear_creep_forces(xi, contact.spin_moment, per_wheel=contact.creep_coefficients == "table")
     if not law_.saturated:
         return forces
-    n_L, n_R = general_equations().normal_load_static
+    n_L, n_R = general_equations(shift, contact.roll_lever).normal_load_static
     N = {"L": n_L / sp.cos(ct.gamma_L), "R": n_R / sp.cos(ct.gamma_R)}
     out = dict(forces)
     for side, (fx, fy) in (("L", (F_Lx, F_Ly)), ("R", (F_Rx, F_Ry))):
@@ -425,7 +443,7 @@ def general_creep_forces(law: str) -> dict:
     return out
 
 
-def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
+def derive(name: str, creep_law: str | None = None, contact: ContactModel | None = None) -> WheelsetEquations:
     """Derive the wheelset equations of a level of A.8.
 
     Parameters
@@ -436,11 +454,19 @@ def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
         At the ``general`` level, ``linear_kalker``, ``heuristic_saturation`` or ``polach`` fills ``creep_forces``
         (the equations keep the force symbols); the levels below have linear creep built in and refuse the
         others.
+    contact : railgen.derivation.contact.ContactModel, optional
+        How the contact is modelled beyond the level (default: the thesis's).  Creep coefficients and contact
+        points that follow a table need the ``general`` level; without the spin moment any level.
 
     Returns
     -------
     WheelsetEquations
         Lateral and yaw residuals, the named functions they use and, for ``conical``, the track inputs.
+
+    Raises
+    ------
+    ValueError
+        An unknown level or creep law, a saturated law below ``general``, a table contact below ``general``.
 
     Examples
     --------
@@ -450,6 +476,11 @@ def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
     ['lateral', 'yaw']
     """
     lv = level(name)
+    contact = contact or THESIS_CONTACT
+    if contact.needs_general and name != "general":
+        raise ValueError(f"level {name!r} has its contact at the nominal points with constant creep coefficients "
+                         f"(A.8); creep_coefficients = {contact.creep_coefficients!r} and contact_position = "
+                         f"{contact.contact_position!r} need level 'general'")
     forces: dict = {}
     if creep_law is not None:
         law_ = _creep_law(creep_law)
@@ -457,11 +488,15 @@ def derive(name: str, creep_law: str | None = None) -> WheelsetEquations:
             raise ValueError(f"level {name!r} assumes linear creep (A.8); the creep law {creep_law!r} needs "
                              f"level 'general'")
         if name == "general":
-            forces = general_creep_forces(creep_law)
-    lat, yaw_ = _derived(name)
+            forces = general_creep_forces(law_.name, contact)
+        creep_law = law_.name
+    elif contact.creep_coefficients == "table" or not contact.spin_moment:
+        if name == "general":
+            forces = general_creep_forces("linear_kalker", contact)
+    lat, yaw_ = _derived(name, contact.spin_moment, contact.contact_position == "table", contact.roll_lever)
     inputs = {}
     if name == "conical":
         inputs = _track_inputs(lat, yaw_)
     used = {f: d for f, d in _definitions().items() if lat.has(f) or yaw_.has(f)}
     return WheelsetEquations(level=lv, lateral=lat, yaw=yaw_, definitions=used, track_inputs=inputs,
-                             creep_law=creep_law or "linear_kalker", creep_forces=forces)
+                             creep_law=creep_law or "linear_kalker", creep_forces=forces, contact=contact)

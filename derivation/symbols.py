@@ -28,7 +28,7 @@ __all__ = [
     "y_r", "y_rdot", "y_rddot",
     "r_L", "r_R", "delta_L", "delta_R", "phi", "z", "s_L", "s_R",
     "M", "I_wx", "I_wy", "a", "r0", "V", "Omega0", "L_A",
-    "f11", "f12", "f22", "f33", "mu", "k_A", "k_S", "A_mu", "B_mu", "delta0", "lam", "Delta", "a1",
+    "f11", "f12", "f22", "f33", "WHEEL_CREEP", "mu", "k_A", "k_S", "A_mu", "B_mu", "delta0", "lam", "Delta", "a1",
     "F_Lx", "F_Ly", "M_Lz", "F_Rx", "F_Ry", "M_Rz", "CREEP_FORCES",
     "F_susp_x", "F_susp_y", "F_susp_z", "M_susp_x", "M_susp_y", "M_susp_z",
     "N_L", "N_R",
@@ -71,6 +71,9 @@ V = sp.Symbol("V", positive=True)                 # forward speed
 Omega0 = V / r0                                   # nominal spin (A.7.9)
 L_A = sp.Symbol("L_A", positive=True)             # axle load
 f11, f12, f22, f33 = sp.symbols("f_11 f_12 f_22 f_33", real=True)   # Kalker coefficients per wheel
+#: the same coefficients of each wheel apart, where they follow the contact (``creep_coefficients = "table"``):
+#: {"L": (f11, f12, f22, f33) of the left wheel, "R": of the right}
+WHEEL_CREEP = {side: sp.symbols(f"f_11{side} f_12{side} f_22{side} f_33{side}", real=True) for side in "LR"}
 mu = sp.Symbol("mu", positive=True)             # friction coefficient (A.9); Polach's mu_0
 k_A = sp.Symbol("k_A", positive=True)           # Polach: reduction factor of the adhesion area
 k_S = sp.Symbol("k_S", positive=True)           # Polach: reduction factor of the slip area

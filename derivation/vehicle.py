@@ -25,6 +25,7 @@ import sympy as sp
 from railgen.contract import GEOMETRY_COLUMNS, StateRole
 from railgen.models import creep_law_suffix
 
+from .contact_model import THESIS_CONTACT, ContactModel
 from .description import SPACED_DIRECTIONS, VehicleDescription, VehicleVariant
 
 from . import symbols as S
@@ -133,6 +134,9 @@ class VehicleModel:
     element_gains: list = None
     element_residuals: list = None
     wheel_rail_forces: list = None
+    geometry_columns: tuple = GEOMETRY_COLUMNS
+    contact: ContactModel = THESIS_CONTACT
+    gravity_roll: dict = None
 
 
 def _param(name: str) -> sp.Symbol:
@@ -195,9 +199,9 @@ PROFILE_CONSTANTS = {S.lam: "lambda", S.Delta: "Delta", S.a1: "a1"}
 
 
 @lru_cache(maxsize=None)
-def _level_equations(level: str, creep_law: str = "linear_kalker"):
+def _level_equations(level: str, creep_law: str = "linear_kalker", contact: ContactModel = THESIS_CONTACT):
     """A level's lateral and yaw residuals in the rail geometry's primitives (named functions expanded)."""
-    eqs = derive(level, creep_law if level == "general" else None)
+    eqs = derive(level, creep_law if level == "general" else None, contact)
     defs = named_definitions()
     lat, yaw_ = eqs.lateral, eqs.yaw
     if eqs.creep_forces:
@@ -208,7 +212,7 @@ def _level_equations(level: str, creep_law: str = "linear_kalker"):
 
 
 def assemble(description: VehicleDescription, variant: str, level: str | None = None,
-             creep_law: str = "linear_kalker") -> VehicleModel:
+             creep_law: str | None = None) -> VehicleModel:
     """Assemble the equations of motion of a vehicle variant (``half`` or ``full``) at a wheelset level.
 
     Parameters
@@ -220,9 +224,9 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         level (odd geometric functions only, A.8.12); other levels assemble the nonlinear form and leave
         ``eqlin_residuals`` empty.  The linear-profile levels read their constants from parameters named
         ``lambda``, ``Delta`` and ``a1``.
-    creep_law : {"linear_kalker", "heuristic_saturation", "polach"}
-        Creep law of the ``general`` level (A.8.1-A.8.3, A.9 or Polach's method); the other levels have linear
-        creep built in.  Polach's parameters are the [wheelset] entries ``polach_k_A``, ``polach_k_S``,
+    creep_law : {"linear_kalker", "heuristic_saturation", "polach"}, optional
+        Creep law of the ``general`` level (A.8.1-A.8.3, A.9 or Polach's method; default the description's,
+        ``[vehicle] creep_law``); the other levels have linear creep built in.  Polach's parameters are the [wheelset] entries ``polach_k_A``, ``polach_k_S``,
         ``polach_A``, ``polach_B`` (names of parameters) where the description has them, else k_A = k_S = 1,
         A = 1, B = 0 (Polach 1999: no reduction, constant friction); ``friction`` is mu_0.
 
@@ -233,6 +237,14 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     vv: VehicleVariant = description.variant(variant)
     level = level or description.level
     d = description
+    contact_model = d.contact
+    creep_law = _creep_law_name(creep_law or d.creep_law)
+    if contact_model.needs_general and level != "general":
+        raise ValueError(f"{d.source}: the contact follows a table ([contact]: creep_coefficients = "
+                         f"{contact_model.creep_coefficients!r}, contact_position = {contact_model.contact_position!r}), "
+                         "which "
+                         f"needs level 'general', not {level!r}")
+    geometry_columns = tuple(GEOMETRY_COLUMNS) + contact_model.geometry_columns()
     n_axles_truck = len(d.truck["axles"])
     scope = {name: _param(name) for name in d.parameters}
 
@@ -337,10 +349,10 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     geo_of, gain_of = {}, {}
     for ws in wheelsets:
         i = ws.index
-        g = {c: _param(f"{c}_{i}") for c in GEOMETRY_COLUMNS}
+        g = {c: _param(f"{c}_{i}") for c in geometry_columns}
         g["dphi"] = _param(f"dphi_{i}")
         geo_of[i] = g
-        geometry += [g[c] for c in (*GEOMETRY_COLUMNS, "dphi")]
+        geometry += [g[c] for c in (*geometry_columns, "dphi")]
         k = {n: _param(f"{n}_{i}") for n in GEOMETRY_GAINS}
         gain_of[i] = k
         gains += [k[n] for n in GEOMETRY_GAINS]
@@ -408,11 +420,21 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         for q in partial_coords:
                             Q[q] -= F * sp.diff(s, q)
 
+    # --- gravity: the roll (pendulum) stiffness of the static loads the vertical springs carry ------------------
+    gravity_roll_terms = {}
+    if d.gravity_roll:
+        gravity_roll_terms = _gravity_roll(d, vv, instances, trucks, carbody, scope, axle_param)
+        by_name = {b.name: b for b in bodies}
+        for name, K in gravity_roll_terms.items():
+            q = by_name[name].dofs["roll"]
+            for form in _FORMS:
+                Q_of[form][q] -= K * q
+
     # --- equations: wheelsets from the level, the other bodies from Newton ------------------------------------
     if level != "general" and creep_law != "linear_kalker":
         raise ValueError(f"level {level!r} has linear creep built in (A.8); the creep law {creep_law!r} needs "
                          f"level 'general'")
-    lat_nl, yaw_nl, level_eqs = _level_equations(level, creep_law)
+    lat_nl, yaw_nl, level_eqs = _level_equations(level, creep_law, contact_model)
     needed = [c for c in PROFILE_CONSTANTS if lat_nl.has(c) or yaw_nl.has(c)]
     missing = [PROFILE_CONSTANTS[c] for c in needed if PROFILE_CONSTANTS[c] not in scope]
     if missing:
@@ -423,9 +445,10 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         lat_th, yaw_th, _ = _level_equations("thesis")
     wheel_params = {S.M: scope[d.wheelset["mass"]], S.I_wx: scope[d.wheelset["yaw_inertia"]],
                     S.I_wy: scope[d.wheelset["spin_inertia"]], S.L_A: scope[d.wheelset["axle_load"]], S.a: a_,
-                    S.r0: scope[d.wheelset["rolling_radius"]], S.f11: scope[d.wheelset["f11"]],
-                    S.f12: scope[d.wheelset["f12"]], S.f22: scope[d.wheelset["f22"]],
-                    S.f33: scope[d.wheelset["f33"]], S.mu: scope[d.wheelset["friction"]],
+                    S.r0: scope[d.wheelset["rolling_radius"]], S.mu: scope[d.wheelset["friction"]],
+                    **{sym: scope[d.wheelset[role]] for sym, role in ((S.f11, "f11"), (S.f12, "f12"),
+                                                                      (S.f22, "f22"), (S.f33, "f33"))
+                       if role in d.wheelset},
                     **{sym: scope[d.wheelset[role]] if role in d.wheelset else sp.Integer(default)
                        for sym, (role, default) in POLACH_ROLES.items()},
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
@@ -440,6 +463,7 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                 S.delta0: axle_param(d.wheelset["nominal_contact_angle"], i), **wheel_params}
         nl = dict(base)
         nl.update({_GEOMETRY_FUNCS[c]: geo_of[i][c] for c in GEOMETRY_COLUMNS})
+        nl.update(_contact_substitutions(contact_model, geo_of[i], a_, scope.get(d.shear_modulus)))
         nl[S.phidot] = geo_of[i]["dphi"] * excursion_rate[i]
         nl[S.F_susp_y], nl[S.M_susp_z] = Q_nl[y_], Q_nl[psi_]
         ws_eq[i] = (lat_nl.xreplace(nl), yaw_nl.xreplace(nl))
@@ -502,7 +526,102 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         nonlinear_elements=nonlinear, coordinate_roles=roles, internal=internal,
                         parameter_roles=parameter_roles, elements=elements, element_inputs=element_inputs,
                         element_gains=element_gains, element_residuals=element_residuals,
-                        wheel_rail_forces=[wheel_rail[ws.index] for ws in wheelsets])
+                        wheel_rail_forces=[wheel_rail[ws.index] for ws in wheelsets],
+                        geometry_columns=geometry_columns, contact=contact_model,
+                        gravity_roll=gravity_roll_terms)
+
+
+#: which body of a vertical spring carries the other's load: the upper body of each pair
+_UPPER = {frozenset(("wheelset", "truck")): "truck", frozenset(("truck", "carbody")): "carbody"}
+
+
+def _gravity_roll(d: VehicleDescription, vv: VehicleVariant, instances, trucks, carbody, scope, axle_param) -> dict:
+    """The roll stiffness of every body from the static loads of the vertical springs it rests on or carries.
+
+    A vertical spring carrying the static load P acts on each body at a point h above the body's c.g.; when the
+    body rolls by phi, that point moves sideways by -h phi and the vertical force's roll moment about the c.g. is
+    -h phi F_z (F_z = +P upward on the carried, upper body; -P on the lower one).  So each body's roll row gets the
+    stiffness sum(h P) as the upper body and -sum(h P) as the lower one: positive (a pendulum) where the load hangs
+    from above the c.g., negative (an inverted pendulum) where the c.g. stands above its springs.  The loads come
+    from the weights: the carbody's (its share in the half carbody) over all the truck-carbody springs, each truck's
+    own with its share of the carbody's over its wheelset-truck springs, shared among parallel springs as their
+    stiffnesses.  A wheelset's roll is its geometric roll, its moment taken by the rail (A.6.8): it gets none.
+    Dampers carry no static load.
+
+    Returns
+    -------
+    dict
+        Body name -> its gravitational roll stiffness (an expression, lbf in / rad).
+    """
+    g = scope[d.gravity]
+    half = sp.Rational(1, 2) if vv.carbody_variant == "half" else sp.Integer(1)
+    W_c = half * scope[d.carbody["mass"]] * g
+    springs = [el for el in d.elements if el.direction == "vertical" and el.kind == "spring"]
+    share_of, carried = {}, {}
+    for el in springs:
+        for t, A, B, axle_i in instances(el):
+            upper = _UPPER.get(frozenset((A.kind, B.kind)))
+            if upper is None:
+                raise ValueError(f"{d.source}: vertical spring {el.name!r} between {A.kind} and {B.kind}: gravity_roll "
+                                 "knows the loads of wheelset-truck and truck-carbody springs")
+            U, L = (A, B) if A.kind == upper else (B, A)
+            k = axle_param(el.parameters["stiffness"], axle_i) if axle_i else scope[el.parameters["stiffness"]]
+            n = 2 * el.count                                   # a left/right pair of count each
+            hA, hB = (_expr(h, scope) for h in el.heights)
+            hU, hL = (hA, hB) if U is A else (hB, hA)
+            key = (U.name, L.name) if upper == "truck" else (U.name, L.truck)
+            carried.setdefault(upper, {}).setdefault(key, []).append((U, L, k * n, hU, hL))
+    terms: dict = {}
+
+    def load(U, L_bodies, W):
+        total = sp.Add(*[kn for (_, _, kn, _, _) in L_bodies])
+        for (Ub, Lb, kn, hU, hL) in L_bodies:
+            P = W * kn / total                                 # this element's share (both sides, all count)
+            terms[Ub.name] = terms.get(Ub.name, 0) + hU * P
+            if Lb.kind != "wheelset":
+                terms[Lb.name] = terms.get(Lb.name, 0) - hL * P
+
+    # the carbody on its trucks' springs: each truck carries its share
+    by_truck = carried.get("carbody", {})
+    if not by_truck:
+        raise ValueError(f"{d.source}: gravity_roll: no vertical spring carries the carbody (truck-carbody, "
+                         "direction = \"vertical\")")
+    n_trucks = len(trucks)
+    for t_key, group in by_truck.items():
+        load(carbody, group, W_c / n_trucks)
+    # each truck on its wheelsets' springs: its own weight and its share of the carbody
+    for tr in trucks:
+        group = [e for key, es in carried.get("truck", {}).items() if key[0] == tr.name for e in es]
+        if not group:
+            raise ValueError(f"{d.source}: gravity_roll: no vertical spring carries {tr.name} (wheelset-truck, "
+                             "direction = \"vertical\")")
+        load(tr, group, scope[d.truck["mass"]] * g + W_c / n_trucks)
+    return {b: sp.expand(K) for b, K in terms.items() if K != 0}     # body name -> stiffness
+
+
+def _creep_law_name(name: str) -> str:
+    from .creep import creep_law
+    return creep_law(name).name
+
+
+def _contact_substitutions(contact: ContactModel, geo: dict, a_: sp.Expr, G: sp.Expr | None) -> dict:
+    """What a table contact puts in a wheelset's equations: the contact shifts from the table's contact positions
+    (the left contact point at aw_L = a - s_L, the right at aw_R = a + s_R, A.3.6b), and each wheel's Kalker
+    coefficients from its ellipse and C_ij (f33 = G a b C11, f11 = G a b C22, f12 = G (ab)^(3/2) C23,
+    f22 = G (ab)^2 C33)."""
+    out = {}
+    if contact.contact_position == "table":
+        out[S.s_L] = a_ - geo["aw_L"]
+        out[S.s_R] = geo["aw_R"] - a_
+    if contact.creep_coefficients == "table":
+        for side in "LR":
+            ab = geo[f"a_{side}"] * geo[f"b_{side}"]
+            c11, c12, c22, c33 = S.WHEEL_CREEP[side]
+            out[c33] = G * ab * geo[f"C11_{side}"]
+            out[c11] = G * ab * geo[f"C22_{side}"]
+            out[c12] = G * ab**sp.Rational(3, 2) * geo[f"C23_{side}"]
+            out[c22] = G * ab**2 * geo[f"C33_{side}"] if contact.spin_moment else sp.Integer(0)
+    return out
 
 
 def residual_names(coordinate_names) -> list[str]:

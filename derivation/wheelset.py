@@ -14,6 +14,7 @@ import sympy as sp
 
 from . import contact as ct
 from .axes import axes as ax
+from .contact_model import ROLL_LEVERS
 from .kinematics import angular_momentum_rate, betadot, contact_arm_left, contact_arm_right
 from .ordering import SMALL_ANGLES, eps, leading_order, mark, truncate, unmask_inclinations
 from .symbols import (CREEP_FORCES, Delta_c, Delta_cpsi, Delta_L, Delta_psi, F_susp_x, F_susp_y, F_susp_z, L_A, M,
@@ -23,6 +24,7 @@ __all__ = [
     "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",
     "Fz_star", "Mphi_star", "newton_euler", "normal_load_problem", "normal_loads", "Assumption",
     "GENERAL_ASSUMPTIONS", "GeneralEquations", "general_equations", "gravitational_definitions",
+    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS",
 ]
 
 # Tags on the contributions to the normal-load problem, so that A.6.5-A.6.8 and A.6.13 can remove them by name.
@@ -194,7 +196,7 @@ def gravitational_definitions() -> dict:
 
 @lru_cache(maxsize=None)
 def _gravitational():
-    arm_left, arm_right = _leading_arms()
+    arm_left, arm_right = _leading_arms(contact_shift=False)
     A, _, _, _ = normal_load_problem(arm_left, arm_right)
     nL, nR = normal_loads(A)
     NL = ct.normal_force_left.subs(ct.n_L, nL)
@@ -221,11 +223,51 @@ def _gravitational():
     return definitions, named_F_grav, named_M_grav, static
 
 
-def _leading_arms() -> tuple[sp.Matrix, sp.Matrix]:
-    """Contact arms without contact shift, each component to leading order in the small angles (A.6.4)."""
-    left, right = _arms(contact_shift=False)
+def _leading_arms(contact_shift: bool = False) -> tuple[sp.Matrix, sp.Matrix]:
+    """Contact arms (without or with the contact shifts), each component to leading order in the small angles
+    (A.6.4)."""
+    left, right = _arms(contact_shift=contact_shift)
     return (left.applyfunc(lambda c: leading_order(c, SMALL_ANGLES)),
             right.applyfunc(lambda c: leading_order(c, SMALL_ANGLES)))
+
+
+
+
+def _normal_load_arms(roll_lever: str = "exact") -> tuple[sp.Matrix, sp.Matrix]:
+    """The contact arms of the normal-load problem with the contact shifts: leading order in the small angles, and
+    without the rolling radii for ``roll_lever = "lateral"``."""
+    from .symbols import r_L, r_R
+    if roll_lever not in ROLL_LEVERS:
+        raise ValueError(f"roll_lever {roll_lever!r}: use {' or '.join(ROLL_LEVERS)}")
+    left, right = _leading_arms(contact_shift=True)
+    if roll_lever == "lateral":
+        left, right = left.subs({r_L: 0}), right.subs({r_R: 0})
+    return left, right
+
+
+@lru_cache(maxsize=None)
+def _gravitational_at_contact(roll_lever: str = "exact"):
+    """The normal forces' lateral force and yaw moment with the contact points where they are (contact shifts
+    kept), from the exact solution of the quasi-static normal-load problem (no tangent products dropped).
+
+    Returns ``(F_grav, M_grav, (n_L, n_R) static)`` in terms of F_z*, M_phi* and the rail geometry with the
+    contact shifts s_L, s_R (a - s_L and a + s_R are the contact points' lateral distances from the centre).
+    With ``roll_lever = "lateral"`` the roll balance takes the contact forces' lateral components without their
+    lever r (:data:`ROLL_LEVERS`); the yaw moment is the same either way (the rolling radius is not its lever).
+    """
+    arm_left, arm_right = _normal_load_arms(roll_lever)
+    A, _, _, _ = normal_load_problem(arm_left, arm_right)
+    nL, nR = normal_loads(A)
+    NL = ct.normal_force_left.subs(ct.n_L, nL)
+    NR = ct.normal_force_right.subs(ct.n_R, nR)
+    F_grav = -(NL[1] + NR[1])                                                  # A.6.3
+    M_grav = -(arm_left.cross(NL)[2] + arm_right.cross(NR)[2])                 # A.6.15
+    static = tuple(n.subs({Fz_star: L_A, Mphi_star: 0}) for n in (nL, nR))     # A.4.5, A.4.6 at the contacts
+    return F_grav, M_grav, static
+
+
+#: the assumptions of the general level that keeping the contact points where the table puts them lifts
+CONTACT_SHIFT_LIFTS = ("no_contact_shift", "one_wheel_on_flange")
 
 
 def _drop_small_creep_terms(expr: sp.Expr) -> sp.Expr:
@@ -238,20 +280,40 @@ def _drop_small_creep_terms(expr: sp.Expr) -> sp.Expr:
 
 
 @lru_cache(maxsize=None)
-def general_equations() -> GeneralEquations:
+def general_equations(contact_shift: bool = False, roll_lever: str = "exact") -> GeneralEquations:
     """Derive the general lateral and yaw equations A.6.18, A.6.19 from the Newton-Euler equations.
 
     Steps, each an entry of :data:`GENERAL_ASSUMPTIONS`: drop the contact shifts; solve the quasi-static normal-load
     problem with leading-order arms; express the normal forces through the gravitational stiffness functions without
     the tangent products; keep first order in yaw and roll; in yaw drop creep forces times small angles.
+
+    Parameters
+    ----------
+    contact_shift : bool
+        Keep the contact points' lateral shifts s_L, s_R (A.3.6b: the contact points at a - s_L and -(a + s_R)
+        from the centre, where a contact table puts them): the creep forces' moments and the normal-load problem
+        use those arms, and the normal forces are written by the exact solution of the normal-load problem (no
+        tangent products dropped), so the ``no_contact_shift`` and ``one_wheel_on_flange`` assumptions
+        (:data:`CONTACT_SHIFT_LIFTS`) are not made.  The equations then use no named gravitational functions.
+    roll_lever : {"exact", "lateral"}
+        With the contact shifts: the levers of the contact forces in the roll balance of the normal-load problem
+        (:data:`ROLL_LEVERS`).
     """
-    definitions, F_grav, M_grav, static = _gravitational()
-    arm_left, arm_right = _leading_arms()
+    if roll_lever != "exact" and not contact_shift:
+        raise ValueError("roll_lever 'lateral' is an option of the contact points at their table positions "
+                         "(contact_shift)")
+    if contact_shift:
+        F_grav, M_grav, static = _gravitational_at_contact(roll_lever)
+        definitions = {}
+        arm_left, arm_right = _normal_load_arms(roll_lever)
+    else:
+        definitions, F_grav, M_grav, static = _gravitational()
+        arm_left, arm_right = _leading_arms(contact_shift)
     quasi_static = {tag: 0 for tag in NORMAL_LOAD_TAGS}
     _, _, F_rhs, M_rhs = normal_load_problem(arm_left, arm_right, quasi_static)
     normal_rhs = {Fz_star: F_rhs, Mphi_star: M_rhs}                              # F_z* = L_A (A.6.13), A.6.7
 
-    trans, rot = _residuals(*_arms(contact_shift=False), tagged=False)
+    trans, rot = _residuals(*_arms(contact_shift=contact_shift), tagged=False)
     no_normal = {ct.n_L: 0, ct.n_R: 0}
     # Lateral (A.6.1): Newton in j''' with the normal forces' lateral components written as -F_grav
     lateral = trans[1].subs(no_normal) + F_grav.subs(normal_rhs)
@@ -259,5 +321,6 @@ def general_equations() -> GeneralEquations:
     # Yaw (A.6.2): Euler in k''' with the normal forces' moment written as -M_grav
     yaw_ = rot[2].subs(no_normal) + M_grav.subs(normal_rhs)
     yaw_ = sp.expand(_drop_small_creep_terms(yaw_))
+    assumptions = tuple(a for a in GENERAL_ASSUMPTIONS if not (contact_shift and a.name in CONTACT_SHIFT_LIFTS))
     return GeneralEquations(lateral=lateral, yaw=yaw_, definitions=definitions,
-                            normal_load_static=static, assumptions=GENERAL_ASSUMPTIONS)
+                            normal_load_static=static, assumptions=assumptions)

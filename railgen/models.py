@@ -17,12 +17,13 @@ import numpy as np
 
 from .contract import StateRole, cache_dir, description_hash, models_cache_dir
 
-__all__ = ["ModelError", "StaleModelError", "GeneratedModel", "generated_dir", "list_models", "load_model",
+__all__ = ["ModelError", "StaleModelError", "GeneratedModel", "ModelOnGeometry", "generated_dir", "list_models", "load_model",
            "compile_function", "model_search_path", "builtin_description_raw",
            "derivation_sources_hash", "model_key", "BUILTIN_VEHICLES", "default_model_name", "creep_law_suffix"]
 
 #: the built-in vehicles: name -> their description in the package data
-BUILTIN_VEHICLES = {"sdp40": "railgen/data/sdp40.toml", "coach": "railgen/data/coach.toml"}
+BUILTIN_VEHICLES = {"sdp40": "railgen/data/sdp40.toml", "coach": "railgen/data/coach.toml",
+                    "cooperrider": "railgen/data/cooperrider.toml"}
 
 #: the file in a model folder that holds the description it was generated from (canonical JSON of the TOML)
 DESCRIPTION_FILE = "description.json"
@@ -117,14 +118,100 @@ class GeneratedModel:
     _functions: dict = field(default_factory=dict, repr=False)
 
     def function(self, name: str):
-        """The CasADi Function ``rhs``, ``z``, ``eqlin`` or ``delays``."""
+        """The CasADi Function ``rhs``, ``wheel_rail_forces``, ``z``, ``eqlin``, ``delays``, ... by name.
+
+        ``rhs`` and ``wheel_rail_forces`` take the geometry as a table on the manifest's default grid (read by
+        linear interpolation); they are the saved ``rhs_local`` and ``wheel_rail_forces_local`` (which take the
+        geometry at the axles) bound to that lookup.  :meth:`on_geometry` binds them to any table.
+        """
         if name not in self._functions:
             entry = self.manifest["functions"].get(name)
+            if entry is None and name in _BOUND and f"{name}_local" in self.manifest["functions"]:
+                self._functions[name] = self._on_default_grid(name)
+                return self._functions[name]
             if entry is None:
                 raise ModelError(f"model {self.name} has no function {name!r} "
                                  f"(it has {', '.join(self.manifest['functions'])})")
             self._functions[name] = _casadi().Function.load(str(self.folder / entry["file"]))
         return self._functions[name]
+
+    @property
+    def reads_geometry(self) -> bool:
+        """Whether the right-hand side depends on the wheel/rail geometry table (the linear-profile levels read
+        their profile constants instead)."""
+        if "reads_geometry" not in self._functions:
+            ca = _casadi()
+            f = self.function("rhs_local") if "rhs_local" in self.manifest["functions"] else None
+            if f is None:
+                self._functions["reads_geometry"] = True
+            else:
+                args = [ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+                self._functions["reads_geometry"] = bool(ca.depends_on(f(*args), args[4]))
+        return self._functions["reads_geometry"]
+
+    @property
+    def geometry_columns(self) -> list[str]:
+        """The wheel/rail geometry columns the model reads at every axle (:mod:`railgen.geometry`)."""
+        return list(self.manifest["geometry_columns"])
+
+    def _axle_excursions(self, X, U) -> list:
+        """Each axle's excursion dy_i = y_i - u_i (the wheelset's lateral state minus the alignment at it)."""
+        m = self.n_axles
+        return [X[k] - U[i] for i, k in enumerate(self.wheelset_lateral_indices()[:m])]
+
+    def _on_default_grid(self, name: str):
+        """``rhs(x, u, p, V, geometry)`` (or ``wheel_rail_forces``): the local function with the geometry read
+        from a table input on the default grid by :func:`railgen.geometry.default_grid_lookup`."""
+        from .geometry import default_grid_lookup
+        ca = _casadi()
+        f = self.function(f"{name}_local")
+        X, U, P, V = (ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(4))
+        grid = self.geometry_grid()
+        cols = self.geometry_columns
+        G = ca.MX.sym("geometry", len(grid), len(cols))
+        # the lookup's knots are the grid rounded to 12 decimals, as the models were always generated (the rows
+        # of a table are the values at geometry_grid(); the two differ by less than 1e-15 in)
+        look = default_grid_lookup(np.round(grid, 12))
+        g = []
+        for dy in self._axle_excursions(X, U):
+            vals = []
+            for c, col in enumerate(cols):
+                value, slope = look(dy, G[:, c])
+                vals.append(value)
+                if col == "phi":
+                    phi_slope = slope
+            g += vals + [phi_slope]
+        return ca.Function(name, [X, U, P, V, G], [f(X, U, P, V, ca.vertcat(*g))],
+                           ["x", "u", "p", "V", "geometry"], [f.name_out(0)]).expand()
+
+    def on_geometry(self, table) -> "ModelOnGeometry":
+        """The model bound to a wheel/rail geometry table: its ``rhs(x, u, p, V)``, ``wheel_rail_forces`` and
+        Jacobians read the table on its own grid with its own interpolation.
+
+        Parameters
+        ----------
+        table : railgen.geometry.WheelRailTable or numpy.ndarray
+            A table (any grid; it must have the model's :attr:`geometry_columns`), or an array of the base
+            columns on the model's default grid.
+
+        Returns
+        -------
+        ModelOnGeometry
+            Built once per table (by its content) and kept.
+
+        Raises
+        ------
+        railgen.geometry.GeometryTableError
+            A table without a column the model reads.
+        """
+        from .geometry import WheelRailTable
+        if not isinstance(table, WheelRailTable):
+            table = WheelRailTable.from_array(np.round(self.geometry_grid(), 12), np.asarray(table, dtype=float),
+                                              tuple(self.geometry_columns), source="table on the model's grid")
+        key = ("on_geometry", table.key)
+        if key not in self._functions:
+            self._functions[key] = ModelOnGeometry(self, table)
+        return self._functions[key]
 
     def description_raw(self) -> dict:
         """The vehicle description the model was generated from (its TOML as a dict): the package's for a built-in
@@ -138,7 +225,8 @@ class GeneratedModel:
 
     @property
     def rhs(self):
-        """``rhs(x, u, p, V, geometry) -> xdot``."""
+        """``rhs(x, u, p, V, geometry) -> xdot``, ``geometry`` a table of :attr:`geometry_columns` on the default
+        grid (:meth:`geometry_grid`); :meth:`on_geometry` for any other table."""
         return self.function("rhs")
 
     @property
@@ -316,6 +404,65 @@ class GeneratedModel:
         return np.linspace(g["start"], g["stop"], g["n"])
 
 
+#: the functions that read the geometry: saved as ``<name>_local`` (geometry at the axles), bound to a table on load
+_BOUND = ("rhs", "wheel_rail_forces")
+
+
+class ModelOnGeometry:
+    """A generated model bound to one wheel/rail geometry table (:meth:`GeneratedModel.on_geometry`).
+
+    Attributes
+    ----------
+    model : GeneratedModel
+    table : railgen.geometry.WheelRailTable
+    rhs : casadi.Function
+        ``rhs(x, u, p, V) -> xdot``: the model's right-hand side with every axle's geometry read from the table at
+        its excursion.
+    wheel_rail_forces : casadi.Function
+        ``wheel_rail_forces(x, u, p, V) -> Y`` (see :mod:`railgen.derivation.generate`), or None for a model
+        without it.
+    """
+
+    def __init__(self, model: "GeneratedModel", table):
+        ca = _casadi()
+        self.model, self.table = model, table
+        cols = model.geometry_columns
+        table.require(cols, f"model {model.name}")
+        look = table.lookup(cols)
+        self.rhs = self._bind(model.function("rhs_local"), look, "rhs")
+        self.wheel_rail_forces = (self._bind(model.function("wheel_rail_forces_local"), look, "wheel_rail_forces")
+                                  if "wheel_rail_forces_local" in model.manifest["functions"] else None)
+        self._jac = None
+        self._ca = ca
+
+    def _bind(self, f, look, name):
+        ca = _casadi()
+        X, U, P, V = (ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(4))
+        g = ca.vertcat(*[look(dy) for dy in self.model._axle_excursions(X, U)])
+        return ca.Function(name, [X, U, P, V], [f(X, U, P, V, g)], ["x", "u", "p", "V"],
+                           [f.name_out(0)]).expand()
+
+    def rhs_jacobian(self):
+        """``rhs_jac(x, u, p, V) -> (A, B)``: d xdot/dx and d xdot/du by CasADi AD of :attr:`rhs`."""
+        if self._jac is None:
+            ca = _casadi()
+            f = self.rhs
+            args = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+            xdot = f(*args)
+            self._jac = ca.Function("rhs_jac", args, [ca.jacobian(xdot, args[0]), ca.jacobian(xdot, args[1])],
+                                    [f.name_in(k) for k in range(f.n_in())], ["A", "B"])
+        return self._jac
+
+    def excursions(self, x, u=None) -> np.ndarray:
+        """Every axle's excursion [in] at the state ``x`` (and alignment ``u``, default none)."""
+        x = np.asarray(x, dtype=float)
+        idx = self.model.wheelset_lateral_indices()
+        dy = x[..., idx]
+        if u is not None:
+            dy = dy - np.asarray(u, dtype=float)[..., :len(idx)]
+        return dy
+
+
 def compile_function(f, key: str):
     """A CasADi Function compiled to C by CasADi code generation and the system C compiler, cached by ``key``.
 
@@ -376,6 +523,8 @@ def _regenerate_hint(manifest: dict, folder: Path | None = None) -> str:
     vehicle = manifest.get("vehicle", "VEHICLE")
     if manifest.get("builtin"):
         target = vehicle
+    elif manifest.get("description_file") and Path(manifest["description_file"]).is_file():
+        target = manifest["description_file"]
     else:
         target = str(Path(folder) / DESCRIPTION_FILE) if folder else "DESCRIPTION.toml"
     creep = manifest.get("creep_law", "linear_kalker")
@@ -409,6 +558,16 @@ def check_model(manifest: dict, folder: Path) -> list[str]:
             d_hash = description_hash(json.loads(copy.read_text())) if copy.exists() else None
             if d_hash != manifest.get("description_hash"):
                 problems.append(f"{DESCRIPTION_FILE} is missing or does not match the manifest")
+            source = manifest.get("description_file")
+            if source and Path(source).is_file():
+                import tomllib
+                try:
+                    now = description_hash(tomllib.loads(Path(source).read_text()))
+                except tomllib.TOMLDecodeError:
+                    now = None
+                if now != manifest.get("description_hash"):
+                    problems.append(f"its description file {source} has changed since it was generated (the model "
+                                    "is of the old content)")
         current = model_key(manifest.get("description_hash", ""), manifest["variant"], manifest["level"],
                             manifest.get("creep_law", "linear_kalker"))
         if current != manifest.get("key"):

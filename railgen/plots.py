@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_study", "save_figure", "unit_of", "plot_statlin_psd", "plot_tracked_modes", "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
+__all__ = ["plot_study", "save_figure", "unit_of", "plot_statlin_psd", "plot_tracked_modes", "plot_linear_stability", "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
            "plot_psd_comparison", "plot_pdf_comparison", "plot_acceleration_psd", "plot_effective_conicity",
            "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo"]
 
@@ -140,6 +140,51 @@ def plot_tracked_modes(sweep, axes=None, modes=None):
     a1.set_title(f"tracked modes along the SL branch: {sweep.inputs.get('model', '')}, "
                  f"{sweep.inputs.get('gains', sweep.inputs.get('profile'))}, "
                  f"{sweep.inputs.get('pdf')}")
+    return np.array([a1, a2])
+
+
+def plot_linear_stability(result, axes=None, modes=None, speed_unit: str = "mph"):
+    """Real part and frequency of the tracked modes of a linear stability analysis against speed, the critical
+    speed marked (a :class:`railgen.solvers.linear_stability.LinearStability`).
+
+    Parameters
+    ----------
+    result : LinearStability
+    axes : pair of matplotlib axes, optional
+    modes : list of str, optional
+        The tracked modes to draw (default: the kinematic modes and every body mode that comes within 5 1/s of the
+        axis).
+    speed_unit : {"mph", "km/h", "m/s"}
+        The unit of the speed axis.
+
+    Returns
+    -------
+    numpy.ndarray of matplotlib axes
+    """
+    factor = {"mph": 1.0, "km/h": 1.609344, "m/s": 0.44704}
+    if speed_unit not in factor:
+        raise ValueError(f"speed_unit {speed_unit!r}: use {', '.join(factor)}")
+    if axes is None:
+        axes = _new_axes((2, 1), figsize=(7, 6.5), sharex=True)
+    a1, a2 = axes
+    names = modes or [k for k, m in result.modes.items() if k.startswith("kinematic") or
+                      ((k.startswith("carbody") or k.startswith("truck")) and max(m["real"]) > -5.0)]
+    v = np.array(result.speeds_mph, float) * factor[speed_unit]
+    for name in names:
+        m = result.modes[name]
+        line, = a1.plot(v, m["real"], "-", lw=1.2, label=name)
+        a2.plot(v, m["frequency_hz"], "-", lw=1.2, color=line.get_color())
+    c = result.critical
+    if c and c.get("speed_mph"):
+        vc = c["speed_mph"] * factor[speed_unit]
+        a1.axvline(vc, color="r", ls="--", lw=1, label=f"critical {vc:.2f} {speed_unit} ({c['mode']}, "
+                   f"{c['frequency_hz']:.3f} Hz)")
+    a1.axhline(0.0, color="k", lw=0.5)
+    a1.set_ylabel("real part [1/s]")
+    a2.set_ylabel("frequency [Hz]")
+    a2.set_xlabel(f"speed [{speed_unit}]")
+    a1.legend(fontsize=7)
+    a1.set_title(f"linear stability at the equilibrium: {result.inputs.get('model', '')}")
     return np.array([a1, a2])
 
 

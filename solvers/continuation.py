@@ -170,7 +170,7 @@ class Branch:
                                  f"{self.folds[0].speed_mph:.2f} mph and no other branch was found"
                                  if self.folds else "the branch turned back",
                   SLStatus.OUT_OF_TABLE: "the branch runs off the gain tables (rms beyond the tabulated range) at "
-                                         f"{last.speed_mph:.2f} mph" if last else "beyond the gain tables",
+                                         f"{last.speed_mph:.2f} mph" if last else self.message,
                   }.get(status, f"the continuation failed: {self.message}")
         sigma = last.sigma if last is not None else sl.initial_sigma()
         return sl.result(FixedPoint(sigma, False, 0, np.inf, [], sl.scheme, status == SLStatus.OUT_OF_TABLE,

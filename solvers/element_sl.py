@@ -59,9 +59,10 @@ class ElementStatisticalLinearization(StatisticalLinearization):
     ----------
     model : railgen.models.GeneratedModel
         Any level and creep law (the model must have the element form: ``eqlin_elements``).
-    geometry : numpy.ndarray
-        The wheel/rail geometry table on the model's grid (columns r_L, r_R, delta_L, delta_R, phi) that the
-        element functions read; the Appendix D gain tables do not apply here.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry the element functions read: a table on its own grid (its rows are the knots of the
+        quadrature in the excursion), or an array on the model's grid (columns r_L, r_R, delta_L, delta_R, phi);
+        the Appendix D gain tables do not apply here.
     speed_mph : float
     track_class : int
         FRA class 1-6.
@@ -102,9 +103,21 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                              "functions: give a geometry table (geometry=..., --geometry heumann, conical:0.1, ...)")
         if scheme not in SCHEMES:
             raise ValueError(f"unknown iteration scheme {scheme!r}; known schemes: {', '.join(SCHEMES)}")
+        from railgen.geometry import WheelRailTable
+
         from .simulate import _checked_geometry
-        geometry = _checked_geometry(model, geometry)
-        grid_x = model.geometry_grid()
+        if isinstance(geometry, WheelRailTable):
+            # a table on its own grid: its rows inside its range are the knots, read by its own lookup
+            self.table = _checked_geometry(model, geometry)
+            lo, hi = self.table.range_in
+            g = self.table.grid_in
+            grid_x = g[(g >= lo - 1e-12) & (g <= hi + 1e-12)]
+            geometry = None
+        else:
+            _checked_geometry(model, geometry)                     # the model's default shape
+            geometry = np.asarray(geometry, dtype=float)
+            self.table = None
+            grid_x = model.geometry_grid()
         self.model, self.pdf, self.density, self.blend_speeds_mph = model, "gaussian", None, (40.0, 60.0)
         self.geometry = geometry
         self.table_reach = float(min(-grid_x[0], grid_x[-1]))
@@ -341,6 +354,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         midpoints and interpolated linearly between them, which is exact inside the table (the rule's nodes lie
         there; the test checks it against the generated function)."""
         dy = np.asarray(dy, dtype=float)
+        if self.table is not None:
+            return self._table_geometry_at(dy)
         fine = self.__dict__.get("_fine_geometry")
         if fine is None:
             x = np.union1d(self.knots, 0.5 * (self.knots[1:] + self.knots[:-1]))
@@ -354,6 +369,20 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             f = self.model.function("geometry_at")         # beyond the table: the lookup's own extrapolation
             return np.asarray(self._mapped(f, len(dy))(dy[None, :], self.geometry)).T
         return np.stack([np.interp(dy, x, values[:, c]) for c in range(values.shape[1])], axis=1)
+
+    def _table_geometry_at(self, dy) -> np.ndarray:
+        """The geometry at ``dy`` from a table of its own grid, by its own lookup (the rhs's), once per distinct
+        excursion (the quadrature's nodes repeat on the knots)."""
+        cache = self.__dict__.setdefault("_table_cache", {})
+        key = dy.tobytes()
+        if key not in cache:
+            f = self.table.lookup(self.model.geometry_columns)
+            u, inverse = np.unique(dy, return_inverse=True)
+            vals = np.asarray(self._mapped(f, len(u))(u[None, :])).T
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = vals[inverse]
+        return cache[key]
 
     def _mapped(self, f, n):
         """``f.map(n)``, made once per function and size (making a map costs more than calling it)."""

@@ -171,9 +171,9 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
     x = np.log(sigma0)
     try:
         F, J = problem.log_jacobian(x)
-    except OutOfTableError:
-        return FixedPoint(sigma0, False, 0, np.inf, [], "newton", True, "the starting rms values are beyond a gain "
-                          "table")
+    except OutOfTableError as exc:
+        return FixedPoint(sigma0, False, 0, np.inf, [], "newton", True, f"the starting rms values are outside a "
+                          f"gain table: {exc}")
     it = 0
     for it in range(1, max_iterations + 1):
         res = float(np.max(np.abs(F)))

@@ -29,13 +29,31 @@ def geometry_function_values(model, geometry) -> dict:
     return dict(zip(model.manifest["geometry_functions"], vals))
 
 
+def _rows(model, geometry):
+    """(excursions, rows of the base columns r_L, r_R, delta_L, delta_R, phi) of a geometry: an array on the model's
+    grid as it is, a :class:`railgen.geometry.WheelRailTable` on its own rows inside its range."""
+    if hasattr(geometry, "grid_in"):
+        lo, hi = geometry.range_in
+        g = geometry.grid_in
+        x = g[(g >= lo - 1e-12) & (g <= hi + 1e-12)]
+        return x, geometry.values(x, ("r_L", "r_R", "delta_L", "delta_R", "phi"))
+    return model.geometry_grid(), np.asarray(geometry, dtype=float)
+
+
 def mirror_asymmetry(geometry) -> float:
-    """How far a geometry table (on a grid symmetric about zero) is from mirror symmetry: the largest of
-    |r_L(y) - r_R(-y)|, |delta_L(y) - delta_R(-y)|, |phi(y) + phi(-y)|, each relative to its column's largest
-    value.  Zero for a wheelset whose left and right wheel/rail pairs are alike (every geometry function of the
-    thesis level then odd); a wheel diameter difference or unlike profiles make it positive."""
-    g = np.asarray(geometry, dtype=float)
-    m = g[::-1]
+    """How far a geometry table is from mirror symmetry: the largest of |r_L(y) - r_R(-y)|,
+    |delta_L(y) - delta_R(-y)|, |phi(y) + phi(-y)|, each relative to its column's largest value.  Zero for a
+    wheelset whose left and right wheel/rail pairs are alike (every geometry function of the thesis level then
+    odd); a wheel diameter difference or unlike profiles make it positive.  An array is on a grid symmetric about
+    zero; a :class:`railgen.geometry.WheelRailTable` is read at its rows and their mirror images."""
+    if hasattr(geometry, "grid_in"):
+        base = ("r_L", "r_R", "delta_L", "delta_R", "phi")
+        lo, hi = geometry.range_in
+        x = geometry.grid_in[(geometry.grid_in >= lo - 1e-12) & (geometry.grid_in <= hi + 1e-12)]
+        g, m = geometry.values(x, base), geometry.values(-x, base)
+    else:
+        g = np.asarray(geometry, dtype=float)
+        m = g[::-1]
     parts = [(g[:, 0] - m[:, 1], g[:, :2]), (g[:, 2] - m[:, 3], g[:, 2:4]), (g[:, 4] + m[:, 4], g[:, 4])]
     return float(max(np.max(np.abs(d)) / max(np.max(np.abs(c)), 1e-300) for d, c in parts))
 
@@ -89,8 +107,9 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
     Parameters
     ----------
     model : railgen.models.GeneratedModel
-    geometry : numpy.ndarray
-        The table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
+    geometry : numpy.ndarray or railgen.geometry.WheelRailTable
+        The table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi), or a table on its own
+        grid (integrated over its rows inside its range).
     pdf : str or Density
         ``gaussian``, ``trapezoidal`` (fixed parameter ``clearance``, the axle clearance, Section 5.3) or a
         registered density (see :func:`excursion_density`).
@@ -105,15 +124,16 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
     -------
     GeometryGainTable
     """
-    x = model.geometry_grid()
-    if not np.allclose(x, -x[::-1], rtol=0, atol=1e-12 * np.max(np.abs(x))):
+    table = hasattr(geometry, "grid_in")
+    x, rows = _rows(model, geometry)
+    if not table and not np.allclose(x, -x[::-1], rtol=0, atol=1e-12 * np.max(np.abs(x))):
         raise ValueError("the model's excursion grid is not symmetric about zero")
     asym = mirror_asymmetry(geometry)
     if asym > 1e-9:
         raise ValueError(f"the geometry is not mirror-symmetric (relative asymmetry {asym:.2g}): its response has a "
                          "mean, and the describing functions (4.47)-(4.51) take odd geometric functions only; "
                          "solve it by the element route (route='elements'), which solves for the mean")
-    vals = geometry_function_values(model, geometry)
+    vals = geometry_function_values(model, rows)
     a = model.parameter_of("half_gauge")
     dens = excursion_density(pdf, clearance)
     sigmas = np.arange(0.005, 0.4001, 0.005) if sigmas is None else np.asarray(sigmas, float)

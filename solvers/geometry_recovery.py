@@ -803,6 +803,7 @@ def geometry_csv(rec: RecoveredGeometry) -> str:
     for pdf in PDFS:
         parts = [f"{c} {v['max'] * 100:.2f}/{v['rms'] * 100:.2f}" for c, v in rec.fit[pdf].items()]
         lines.append(f"#   {pdf:11s}: " + ", ".join(parts))
+    lines.append("# units: in")
     lines.append("# dy [in], r_L [in], r_R [in], delta_L [rad], delta_R [rad], phi [rad]")
     fmt = f"%.{_DIGITS}f"
     for y, row in zip(rec.grid, rec.table):

@@ -53,7 +53,7 @@ from .running_stability import simulation_running_stability
 from .simulate import simulate, simulate_varying_speed
 from .sweep import speed_range
 
-__all__ = ["MotionVerdict", "MotionJudgement", "judge_motion", "cycles", "HuntingSpeed", "hunting_speed",
+__all__ = ["limit_cycle_shape", "MotionVerdict", "MotionJudgement", "judge_motion", "cycles", "HuntingSpeed", "hunting_speed",
            "en14363_judgement",
            "RampOutcome", "BifurcationDiagram", "ramp_bifurcation"]
 
@@ -368,8 +368,8 @@ def hunting_speed(model, geometry, speeds_mph, *, initial_excursion: float = 0.2
     ----------
     model : railgen.models.GeneratedModel
         Any level (the nonlinear rhs is simulated).
-    geometry : numpy.ndarray
-        Wheel/rail table on the model's grid.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table on its own grid, or an array on the model's grid).
     speeds_mph : sequence of float
         Increasing speeds to scan (at least two).
     initial_excursion : float
@@ -402,7 +402,8 @@ def hunting_speed(model, geometry, speeds_mph, *, initial_excursion: float = 0.2
     if not xtol_mph > 0:
         raise ValueError(f"xtol_mph must be positive, got {xtol_mph}")
     here = workers == 1 and scheduler is None
-    base = {"model": model if here else str(model.folder), "geometry": np.asarray(geometry, float),
+    base = {"model": model if here else str(model.folder),
+            "geometry": geometry if hasattr(geometry, "grid_in") else np.asarray(geometry, float),
             "initial_excursion": float(initial_excursion), "duration_s": float(duration_s),
             "window_s": None if window_s is None else float(window_s), "dt": float(dt), "tolerance": float(tolerance),
             "parameters": parameters}
@@ -482,6 +483,9 @@ class BifurcationDiagram:
     states : list
         [speed_mph, state] every 0.25 mph of the ramp: hunting states to restart from (constant-speed runs,
         shooting).
+    cycle_shape : dict or None
+        The settled limit cycle at the start speed: {speed_mph, frequency_hz, shape: {coordinate: {magnitude,
+        phase_deg}}} (:func:`limit_cycle_shape`; None when the vehicle did not hunt there).
     """
 
     inputs: dict
@@ -496,6 +500,7 @@ class BifurcationDiagram:
     table: list = field(repr=False)
     cycles: dict = field(repr=False)
     states: list = field(default_factory=list, repr=False)
+    cycle_shape: dict | None = None
 
     def to_dict(self, cycles: bool = False) -> dict:
         """JSON-ready dict; ``cycles`` adds every cycle (lists)."""
@@ -519,6 +524,54 @@ class BifurcationDiagram:
         return xr.Dataset(data, coords={"speed_mph": v},
                           attrs={"critical_speed_mph": self.critical_speed_mph if self.critical_speed_mph else -1,
                                  "method": self.method, "outcome": self.outcome.value})
+
+
+def limit_cycle_shape(model, simulation, last_s: float | None = None) -> dict | None:
+    """The shape of a settled periodic motion: every coordinate's first harmonic, relative to the largest.
+
+    Over the last whole cycles of the run (of the first wheelset's excursion, within ``last_s``, default the second
+    half), each coordinate's first Fourier coefficient at the motion's frequency, normalised by the largest one (as
+    a mode shape: magnitude and phase, in the coordinate's own unit per the reference's).  The hunting cycle of a
+    bogie reads like its kinematic mode: the wheelsets' yaw a quarter period behind their lateral motion.
+
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    simulation : railgen.solvers.simulate.Simulation
+        A run on a perfect track, settled onto its cycle.
+    last_s : float, optional
+        The window [s] (default: the second half of the run).
+
+    Returns
+    -------
+    dict or None
+        {frequency_hz, shape: {coordinate: {magnitude, phase_deg}}}; None with fewer than two cycles.
+    """
+    t = np.asarray(simulation.t)
+    names = list(model.coordinates)
+    cols = [model.states.index(c) for c in names]
+    X = np.asarray(simulation.states)[:, cols]
+    lat = model.wheelset_lateral_indices()
+    ref = np.asarray(simulation.states)[:, lat]
+    k_ref = int(np.argmax(np.max(np.abs(ref), axis=0)))
+    y = ref[:, k_ref]
+    window = (t >= t[-1] - (last_s if last_s is not None else 0.5 * (t[-1] - t[0])))
+    c = cycles(t[window], y[window])
+    if len(c["amplitude"]) < 2:
+        return None
+    t0, t1 = float(c["start"][0]), float(c["end"][-1])
+    keep = (t >= t0) & (t <= t1)
+    T = float(np.mean(c["period"]))
+    w = 2 * np.pi / T
+    tt = t[keep]
+    basis = np.exp(-1j * w * tt)
+    from scipy.integrate import trapezoid
+    coef = trapezoid(X[keep] * basis[:, None], tt, axis=0) * 2 / (t1 - t0)
+    big = int(np.argmax(np.abs(coef)))
+    coef = coef / coef[big]
+    return {"frequency_hz": 1.0 / T, "shape": {nm: {"magnitude": float(abs(v)),
+                                                     "phase_deg": float(np.degrees(np.angle(v)))}
+                                                for nm, v in zip(names, coef)}}
 
 
 def _local_trends(amplitudes, window: int) -> np.ndarray:
@@ -576,8 +629,8 @@ def ramp_bifurcation(model, geometry, start_mph: float, stop_mph: float, rate_mp
     ----------
     model : railgen.models.GeneratedModel
         Any level (the nonlinear rhs is simulated, on a perfect track).
-    geometry : numpy.ndarray
-        Wheel/rail table on the model's grid.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table on its own grid, or an array on the model's grid).
     start_mph, stop_mph : float
         The ramp runs down from ``start_mph`` (where the vehicle should hunt) to ``stop_mph``.
     rate_mph_per_s : float
@@ -645,11 +698,15 @@ def ramp_bifurcation(model, geometry, start_mph: float, stop_mph: float, rate_mp
     outcome = None
     start_verdict = MotionVerdict.undetermined
     t_all, v_all, y_all, checkpoints = [], [], [], []
+    cycle_shape = None
     try:
         if settle_s > 0:
             sim = simulate_varying_speed(model, geometry, lambda t: np.full_like(t, float(start_mph)), settle_s,
                                          dt=dt, x0=x, **run)
             start_verdict = _judge_vehicle(sim, names, None, tolerance, floor_in)
+            if start_verdict.hunting:
+                shape = limit_cycle_shape(model, sim)
+                cycle_shape = None if shape is None else {"speed_mph": float(start_mph), **shape}
             x = sim.states[-1]
         T = (start_mph - stop_mph) / rate_mph_per_s
         t0 = 0.0
@@ -714,7 +771,7 @@ def ramp_bifurcation(model, geometry, start_mph: float, stop_mph: float, rate_mp
               f"to hunt falls below -{tolerance:g} per cycle for good" + method_refine)
     table = _bin_table(per, names, stop_mph, start_mph, bin_mph, tolerance)
     return BifurcationDiagram(inputs, method, float(rate_mph_per_s), start_verdict.value, outcome, critical, wheelset,
-                              collapse, bisection, table, per, [[v_, x_] for v_, x_ in checkpoints])
+                              collapse, bisection, table, per, [[v_, x_] for v_, x_ in checkpoints], cycle_shape)
 
 
 def _refine(model, geometry, collapse, checkpoints, names, dt, refine_s, xtol, margin, tolerance, floor_in, run):

@@ -214,8 +214,8 @@ class PeriodMap:
         Parameters
         ----------
         model : railgen.models.GeneratedModel
-        geometry : numpy.ndarray
-            Wheel/rail table on the model's grid.
+        geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+            The wheel/rail geometry (a table on its own grid, or an array on the model's grid).
         dt, parameters, flange_clearance
             As in :func:`railgen.solvers.simulate.simulate` (the same step).
         compile_jacobian : bool
@@ -232,12 +232,8 @@ class PeriodMap:
 
         from railgen.models import compile_function
 
-        from .simulate import _compiled_step, _step_function, _step_key
-        geometry = np.asarray(geometry, float)
-        grid = model.geometry_grid()
-        if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
-            raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
-                             f"on the model's excursion grid, got {geometry.shape}")
+        from .simulate import _checked_geometry, _compiled_step, _step_function, _step_key
+        geometry = _checked_geometry(model, geometry)
         if not dt > 0:
             raise ValueError(f"dt must be positive, got {dt}")
         flange_clearance = _flange_clearance(model, geometry, flange_clearance)
@@ -693,7 +689,8 @@ def orbit_branch(model, geometry, start_mph: float, stop_mph: float, *, x0=None,
     Parameters
     ----------
     model : railgen.models.GeneratedModel
-    geometry : numpy.ndarray
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table on its own grid, or an array on the model's grid).
     start_mph, stop_mph : float
     x0 : array_like, optional
     initial_excursion, settle_s : float

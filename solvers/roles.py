@@ -92,8 +92,14 @@ def flange_clearance(model, geometry=None, value: float | None = None) -> float:
     if value is None and "flange_clearance" in model.manifest.get("parameter_roles", {}):
         value = model.parameter_of("flange_clearance")
     if value is None and geometry is not None:
-        x = model.geometry_grid()
-        flange = np.flatnonzero(np.max(np.asarray(geometry, float)[:, 2:4], axis=1) > FLANGE_CONTACT_ANGLE)
+        if hasattr(geometry, "grid_in"):                      # a WheelRailTable: its own grid and range
+            lo, hi = geometry.range_in
+            x = geometry.grid_in[(geometry.grid_in >= lo) & (geometry.grid_in <= hi)]
+            angles = geometry.values(x, ["delta_L", "delta_R"])
+        else:
+            x = model.geometry_grid()
+            angles = np.asarray(geometry, float)[:, 2:4]
+        flange = np.flatnonzero(np.max(angles, axis=1) > FLANGE_CONTACT_ANGLE)
         value = float(np.min(np.abs(x[flange]))) if flange.size else float(np.max(np.abs(x)))
     if value is None:
         value = float(np.max(np.abs(model.geometry_grid())))

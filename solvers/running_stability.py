@@ -498,7 +498,7 @@ def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
     speed = _single_speed(simulation)
     if simulation.track is None:
         raise ValueError("the simulation carries no track input (simulation.track); rerun it with this railgen")
-    if "wheel_rail_forces" not in model.manifest["functions"]:
+    if not {"wheel_rail_forces", "wheel_rail_forces_local"} & set(model.manifest["functions"]):
         raise ValueError(f"model {model.name} has no wheel_rail_forces function; regenerate it (railgen generate)")
     p = model.parameters(**simulation.inputs.get("parameters", {}))
     X = np.asarray(simulation.states, dtype=float)

@@ -20,7 +20,7 @@ from .roles import lateral_indices, yaw_rate_pairs
 from .track import MPH, axle_inputs, track_input as _track_input
 
 __all__ = ["Simulation", "simulate", "simulate_varying_speed", "linear_geometry_table", "profile_pair_table",
-           "csv_geometry_table"]
+           "csv_geometry_table", "ExcursionOutOfTable"]
 
 
 @dataclass(frozen=True)
@@ -128,15 +128,62 @@ def _check_memory(model, n_steps: int, duration_s: float, dt: float) -> None:
                          "or run several shorter ones (seeds) and pool their statistics")
 
 
-def _checked_geometry(model, geometry) -> np.ndarray:
-    """The wheel/rail table as a float array of the model's shape (its excursion grid by its geometry columns)."""
+def _checked_geometry(model, geometry):
+    """The wheel/rail table as a :class:`railgen.geometry.WheelRailTable`: a table as it is (any grid, the model's
+    columns), or a float array of the model's default shape (its excursion grid by its geometry columns)."""
+    from railgen.geometry import WheelRailTable
+    if isinstance(geometry, WheelRailTable):
+        geometry.require(model.geometry_columns, f"model {model.name}")
+        return geometry
     geometry = np.asarray(geometry, dtype=float)
     grid = model.geometry_grid()
     if geometry.shape != (len(grid), len(model.manifest["geometry_columns"])):
         raise ValueError(f"geometry table must be {len(grid)} x {len(model.manifest['geometry_columns'])} "
                          f"(rows: the excursion grid {grid[0]:g}..{grid[-1]:g} in; columns "
-                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}")
-    return geometry
+                         f"{', '.join(model.manifest['geometry_columns'])}), got {geometry.shape}; or a "
+                         "WheelRailTable on its own grid")
+    return model.on_geometry(geometry).table
+
+
+class ExcursionOutOfTable(ValueError):
+    """A wheelset's excursion left the wheel/rail geometry table during a run.
+
+    Attributes
+    ----------
+    excursion_in : float
+        The excursion [in] when it left.
+    range_in : tuple of float
+        The table's range [in].
+    time_s : float
+    axle : int
+    source : str
+        The table's source.
+    """
+
+    def __init__(self, excursion_in, range_in, time_s, axle, source=""):
+        self.excursion_in, self.range_in, self.time_s, self.axle, self.source = (
+            float(excursion_in), tuple(float(v) for v in range_in), float(time_s), int(axle), source)
+        super().__init__(self.describe("in"))
+
+    def describe(self, units: str = "in") -> str:
+        """The message with the lengths in ``units`` (``in``, ``m`` or ``mm``)."""
+        f, u = {"in": (1.0, "in"), "m": (0.0254, "m"), "mm": (25.4, "mm")}[units]
+        lo, hi = self.range_in
+        return (f"wheelset {self.axle}'s excursion reached {self.excursion_in * f:.4g} {u} at t = {self.time_s:.3f} "
+                f"s and left the geometry table {self.source} ({lo * f:.4g} to {hi * f:.4g} {u}); the run stops "
+                "there: a table covers the contact only over its own range (extend the table, or lower the speed "
+                "or the track's amplitude)")
+
+
+def _check_in_table(table, excursions, dt_saved) -> None:
+    """Raise :class:`ExcursionOutOfTable` at the first sample of ``excursions`` (axles x samples) outside the
+    table's range."""
+    lo, hi = table.range_in
+    out = (excursions < lo - 1e-12) | (excursions > hi + 1e-12)
+    if np.any(out):
+        k = int(np.argmax(np.any(out, axis=0)))
+        i = int(np.argmax(out[:, k]))
+        raise ExcursionOutOfTable(excursions[i, k], (lo, hi), k * dt_saved, i + 1, table.source)
 
 
 def _step_function(model, p, V, table, dt, flange):
@@ -161,7 +208,7 @@ def _step_function(model, p, V, table, dt, flange):
     import casadi as ca
     n, lateral, bolsters = _indices(model)
     m = len(model.manifest["inputs"]) // 2
-    rhs = model.rhs                  # interpreted SX here: the whole step is compiled to C below
+    rhs = model.on_geometry(table).rhs    # interpreted SX here: the whole step is compiled to C below
     x = ca.MX.sym("x", n)
     U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
     Vs = ca.MX.sym("V")
@@ -175,8 +222,8 @@ def _step_function(model, p, V, table, dt, flange):
         probe[b] = 1e-6
         p_one = p_free.copy()
         p_one[k] = p[k]
-        effect = [np.array(rhs(probe, np.zeros(2 * m), p_one, v, table)).ravel()
-                  - np.array(rhs(probe, np.zeros(2 * m), p_free, v, table)).ravel() for v in (V, 2.0 * V)]
+        effect = [np.array(rhs(probe, np.zeros(2 * m), p_one, v)).ravel()
+                  - np.array(rhs(probe, np.zeros(2 * m), p_free, v)).ravel() for v in (V, 2.0 * V)]
         if not np.allclose(effect[0], effect[1], rtol=1e-9, atol=1e-12 * np.max(np.abs(effect[0]))):
             raise ValueError(f"the centreplate friction ({breakout}) enters the model's rhs through the speed")
         D.append(effect[0])
@@ -191,13 +238,13 @@ def _step_function(model, p, V, table, dt, flange):
         if not G[i, i] > 0:
             raise ValueError(f"the centreplate friction ({breakout}) does not oppose the bolster's relative rate in "
                              "the model's rhs")
-    P, Gt = ca.DM(p_free), ca.DM(table)
+    P = ca.DM(p_free)
     R = ca.DM(np.array(rel_rows).reshape(len(bolsters), n))
     Dm = ca.DM(np.array(D).T.reshape(n, len(bolsters)))
     nb = len(bolsters)
 
     def f_free(xx, uu):
-        return rhs(xx, uu, P, Vs, Gt)
+        return rhs(xx, uu, P, Vs)
 
     def hold_share(a_free, slip_share, stuck):
         """s for the stuck bolsters (relative acceleration zero), given the slipping ones' shares."""
@@ -295,10 +342,10 @@ def _step_key(model, p, geometry, dt, flange_clearance) -> str:
     import hashlib
     import inspect
     from . import roles
+    rhs = model.manifest["functions"].get("rhs_local") or model.manifest["functions"]["rhs"]
     code = (inspect.getsource(_step_function) + inspect.getsource(_indices) + inspect.getsource(roles)
-            + model.manifest["functions"]["rhs"]["sha256"]).encode()
-    case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance],
-                                          np.asarray(geometry, float).ravel()]).tobytes() + code
+            + rhs["sha256"] + geometry.key).encode()
+    case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance]]).tobytes() + code
                           ).hexdigest()[:16]
     return f"{model.name}-{model.manifest['key'][:12]}-step-{case}"
 
@@ -331,12 +378,12 @@ def _cvodes_function(model, p, V, table, h, m):
     """One output interval of length h by CVODES (adaptive BDF with the CasADi Jacobian), the alignment linear in
     time inside the interval."""
     import casadi as ca
-    f = model.rhs
+    f = model.on_geometry(table).rhs
     n2 = f.size1_in(0)
     x, t = ca.SX.sym("x", n2), ca.SX.sym("t")
     uk, uk1 = ca.SX.sym("uk", 2 * m), ca.SX.sym("uk1", 2 * m)
     u = uk + (t / h) * (uk1 - uk)
-    dae = {"x": x, "t": t, "p": ca.vertcat(uk, uk1), "ode": f(x, u, ca.DM(p), V, ca.DM(table))}
+    dae = {"x": x, "t": t, "p": ca.vertcat(uk, uk1), "ode": f(x, u, ca.DM(p), V)}
     return ca.integrator("cvodes_interval", "cvodes", dae, 0.0, h, {"abstol": 1e-9, "reltol": 1e-7})
 
 
@@ -348,8 +395,9 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
     Parameters
     ----------
     model : railgen.models.GeneratedModel
-    geometry : numpy.ndarray
-        Wheel/rail table on the model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry: a table on its own grid (read over its own range only), or an array on the
+        model's excursion grid (columns r_L, r_R, delta_L, delta_R, phi).
     speed_mph : float
         Speed [mph].
     track_class : int, str, TrackClass, SpectrumTrack or None
@@ -386,14 +434,15 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
     Raises
     ------
     ValueError
-        When the integration diverges, or an excursion leaves the geometry table.
+        When the integration diverges.
+    ExcursionOutOfTable
+        When an excursion leaves the geometry table (a ValueError; with the excursion, the time and the range).
     """
     track = renamed("track", "track_class", track, track_class, 6)
     if not speed_mph > 0 or not duration_s > 0 or not dt > 0:
         raise ValueError("speed, duration and step must be positive")
     geometry = _checked_geometry(model, geometry)
     flange_clearance = _flange_clearance(model, geometry, flange_clearance)
-    grid = model.geometry_grid()
     cls = None if track is None else _track_input(track)
     V = speed_mph * MPH
     p = model.parameters(**(parameters or {}))
@@ -442,10 +491,7 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
         raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s (step {dt} s): reduce --dt or check the "
                          "model and geometry")
     lateral = lateral_indices(model, "wheelset")
-    excursions = X[lateral, :] - Uall[:m, ::4]
-    if np.max(np.abs(excursions)) > max(abs(grid[0]), abs(grid[-1])):
-        raise ValueError(f"an excursion of {np.max(np.abs(excursions)):.3f} in left the geometry table "
-                         f"({grid[0]:g} to {grid[-1]:g} in)")
+    _check_in_table(geometry, X[lateral, :] - Uall[:m, ::4], dt)
     keep = slice(0, n_steps + 1, save_every)
     Zx, Zu = (v.full() for v in model.z_maps()(p))       # the nonlinearity inputs are linear in x and u
     Z = Zx @ X + Zu @ Uall[:, ::4]
@@ -482,8 +528,8 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
     Parameters
     ----------
     model : railgen.models.GeneratedModel
-    geometry : numpy.ndarray
-        Wheel/rail table on the model's excursion grid.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table on its own grid, or an array on the model's excursion grid).
     speed_mph : callable or array_like
         ``speed_mph(t)`` [mph] of an array of times [s], or the speeds of the steps' midpoints (``n_steps`` values,
         ``n_steps = round(duration_s / dt)``).  Every speed must be positive.
@@ -517,7 +563,6 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
         raise ValueError(f"save_every must be a positive integer, got {save_every}")
     geometry = _checked_geometry(model, geometry)
     flange_clearance = _flange_clearance(model, geometry, flange_clearance)
-    grid = model.geometry_grid()
     n_steps = int(round(duration_s / dt))
     _check_memory(model, n_steps, duration_s, dt)
     t = np.arange(n_steps + 1) * dt
@@ -540,9 +585,7 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
         raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s ({v_steps[min(bad, n_steps - 1)]:.2f} "
                          f"mph, step {dt} s): reduce dt or check the model and geometry")
     lateral = lateral_indices(model, "wheelset")
-    if np.max(np.abs(X[lateral, :])) > max(abs(grid[0]), abs(grid[-1])):
-        raise ValueError(f"an excursion of {np.max(np.abs(X[lateral, :])):.3f} in left the geometry table "
-                         f"({grid[0]:g} to {grid[-1]:g} in)")
+    _check_in_table(geometry, X[lateral, :], dt)
     keep = slice(0, n_steps + 1, int(save_every))
     Zx, _ = (v.full() for v in model.z_maps()(p))       # no track input: z = Zx x
     Z = Zx @ X

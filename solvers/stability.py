@@ -6,7 +6,7 @@ import numpy as np
 import scipy.linalg as sla
 
 __all__ = ["modes", "least_damped_mode", "mac", "dof_groups", "energy_shares", "name_mode", "track_modes",
-           "label_tracked_modes"]
+           "label_tracked_modes", "kinematic_index", "KINEMATIC_INDEX_MAX"]
 
 
 def modes(M, C, K, names=None) -> dict:
@@ -213,24 +213,115 @@ def track_modes(eigenvalues, shapes) -> np.ndarray:
     return order
 
 
-def label_tracked_modes(eigenvalues, shapes, order, roles, mass) -> list[str]:
+#: a mode is kinematic when its wheelsets roll with little lateral creep: its kinematic index
+#: (:func:`kinematic_index`) below this somewhere along the points (the smallest of the hunting modes of the SDP40,
+#: the Cooperrider car and the coach: 0.00-0.04, 0.00-0.03 and 0.19; of the heavily damped creep modes of their
+#: wheelsets: 0.35 and more, about 1 in most)
+KINEMATIC_INDEX_MAX = 0.25
+
+
+def kinematic_index(shape, eigenvalue, roles, speed_in_s: float) -> float | None:
+    """How far a mode's wheelsets are from rolling without lateral creep: 0 for the kinematic (Klingel) motion.
+
+    A wheelset that rolls along its own heading has no lateral creepage, y' = V psi; in a mode of eigenvalue s,
+    with each wheelset's lateral and yaw amplitudes y_i, psi_i, that is s y_i = V psi_i: the yaw follows the
+    lateral motion a quarter period behind, with the amplitude ratio |psi/y| = omega/V.  The index is
+
+        sum_i |s y_i - V psi_i|^2 / sum_i (|s y_i|^2 + |V psi_i|^2),
+
+    0 for pure rolling and about 1 for a mode whose wheelsets slide (the heavily damped creep modes), whatever the
+    share of the mode's energy in the wheelsets (a bogie's hunting mode has most of it in the bogie frame).
+
+    Parameters
+    ----------
+    shape : array_like
+        The mode's displacement shape on the coordinates.
+    eigenvalue : complex
+    roles : sequence of railgen.contract.StateRole
+        The coordinates' roles.
+    speed_in_s : float
+        The speed [in/s] (the lengths of the shape in inches).
+
+    Returns
+    -------
+    float or None
+        None for a model without wheelset coordinates.
+    """
+    shape = np.asarray(shape)
+    lat = {int(r.index): k for k, r in enumerate(roles) if getattr(r, "body", None) == "wheelset"
+           and r.dof == "lateral"}
+    yaw = {int(r.index): k for k, r in enumerate(roles) if getattr(r, "body", None) == "wheelset" and r.dof == "yaw"}
+    axles = sorted(set(lat) & set(yaw))
+    if not axles:
+        return None
+    s = complex(eigenvalue)
+    y = np.array([shape[lat[i]] for i in axles])
+    psi = np.array([shape[yaw[i]] for i in axles])
+    num = np.sum(np.abs(s * y - speed_in_s * psi) ** 2)
+    den = np.sum(np.abs(s * y) ** 2 + np.abs(speed_in_s * psi) ** 2)
+    return float(num / den) if den > 0 else None
+
+
+def _wheelset_truck(shape, roles) -> int | None:
+    """The truck whose wheelsets move most in a mode (lateral amplitudes), by the wheelsets' trucks."""
+    groups = dof_groups(roles)
+    amp: dict = {}
+    for (kind, motion, truck), v in zip(groups, np.asarray(shape)):
+        if kind == "wheelset" and motion == "lateral":
+            amp[truck] = amp.get(truck, 0.0) + abs(v) ** 2
+    return max(amp, key=amp.get) if amp else None
+
+
+def label_tracked_modes(eigenvalues, shapes, order, roles, mass, speeds_in_s=None) -> list[str]:
     """Names of the tracked modes (:func:`track_modes`): each named (:func:`name_mode`) at the point where its
-    damping ratio is smallest; the least damped ``wheelsets_truck_t`` mode of each truck is its kinematic mode,
-    ``kinematic_truck_t`` (the hunting mode); names that repeat get a suffix ``_2``, ``_3`` by frequency."""
+    damping ratio is smallest; names that repeat get a suffix ``_2``, ``_3`` by frequency.
+
+    The kinematic (hunting) mode of each truck, ``kinematic_truck_t``, is named by what makes it kinematic.  With
+    the speeds of the points (``speeds_in_s``) it is, among the oscillatory modes that are not the carbody's, whose
+    wheelsets roll with little lateral creep somewhere along the points (:func:`kinematic_index` below
+    :data:`KINEMATIC_INDEX_MAX`) and in which the wheelsets of truck t move most, the first to lose its stability
+    along the points (else the least damped) -- whatever its energy shares say: a bogie's hunting mode may have most
+    of its energy in the bogie frame, and the heavily damped creep modes of the wheelsets most of theirs in the
+    wheelsets.  Without the speeds, the least damped mode with most of its energy in the wheelsets of truck t is
+    taken (the rule of the thesis's vehicle, whose kinematic modes are its wheelset modes)."""
     n_modes = order.shape[1]
     lam = np.array([eigenvalues[k][order[k]] for k in range(len(order))])          # (points, modes)
     zeta = -lam.real / np.maximum(np.abs(lam), 1e-300)
-    names, best_zeta, freq = [], [], []
+    names, best_zeta, freq, best_k = [], [], [], []
     for i in range(n_modes):
         k = int(np.argmin(zeta[:, i]))
         names.append(name_mode(shapes[k][:, order[k, i]], lam[k, i], roles, mass))
         best_zeta.append(zeta[k, i])
         freq.append(abs(lam[k, i].imag))
+        best_k.append(k)
     names = list(names)
-    for base in {nm for nm in names if nm.startswith("wheelsets_truck_")}:
-        members = [i for i, nm in enumerate(names) if nm == base and np.any(lam[:, i].imag > 0)]
-        if members:
-            names[min(members, key=lambda i: best_zeta[i])] = base.replace("wheelsets_", "kinematic_")
+    oscillatory = [i for i in range(n_modes) if np.mean(lam[:, i].imag > 0) > 0.5]
+    if speeds_in_s is not None:
+        speeds = np.broadcast_to(np.asarray(speeds_in_s, dtype=float), (len(order),))
+        candidates: dict = {}
+        for i in oscillatory:
+            if names[i].startswith("carbody"):
+                continue                                   # the carbody's modes, whatever its wheelsets do
+            k = best_k[i]
+            truck = _wheelset_truck(shapes[k][:, order[k, i]], roles)
+            kappas = [kinematic_index(shapes[j][:, order[j, i]], lam[j, i], roles, speeds[j])
+                      for j in range(len(order)) if lam[j, i].imag > 0]
+            kappas = [x for x in kappas if x is not None]
+            if kappas and truck is not None and min(kappas) < KINEMATIC_INDEX_MAX:
+                candidates.setdefault(truck, []).append(i)
+        def first_unstable(i):
+            k = np.flatnonzero(lam[:, i].real > 0)
+            return int(k[0]) if k.size else len(order)
+
+        for truck, cands in candidates.items():
+            # the hunting mode: the first to lose its stability along the points, else the least damped
+            least = min(cands, key=lambda i: (first_unstable(i), best_zeta[i]))
+            names[least] = f"kinematic_truck_{truck}"
+    else:
+        for base in {nm for nm in names if nm.startswith("wheelsets_truck_")}:
+            members = [i for i, nm in enumerate(names) if nm == base and i in oscillatory]
+            if members:
+                names[min(members, key=lambda i: best_zeta[i])] = base.replace("wheelsets_", "kinematic_")
     for nm in set(names):
         members = sorted((i for i, x in enumerate(names) if x == nm), key=lambda i: freq[i])
         for j, i in enumerate(members[1:], start=2):

@@ -1036,5 +1036,8 @@ def linearization(model, gains="heumann", pdf="gaussian", speed_mph=40.0, track_
     label = "custom geometry"
     if geometry is None:
         from .geometry_recovery import load_geometry
+        from .wheel_rail_gains import check_tables_fit
+        # the geometry recovered from the Appendix D tables is the SDP40's wheels: refused for other wheelsets
+        check_tables_fit(model.parameter_of("half_gauge"), model.parameter_of("rolling_radius"), gains)
         geometry, label = load_geometry(gains, model), f"{gains} (geometry recovered from Appendix D)"
     return ElementStatisticalLinearization(model, geometry, speed_mph, track_class, grid, label=label, **options)

@@ -23,6 +23,9 @@ from ._plotting import face_plot
 from .continuation import follow_branch
 from .fixed_point import SLStatus
 from .stability import label_tracked_modes, least_damped_mode, mac, track_modes
+
+#: in/s per mph
+IN_S_PER_MPH = 17.6
 from .statlin import linearization
 
 __all__ = ["StabilitySweep", "stability_sweep", "speed_range", "mac"]
@@ -249,7 +252,8 @@ def _analyse_branch(sl0, br, speeds, inputs, xtol_mph) -> StabilitySweep:
     eigs = [p.eigenvalues for p in pts]
     shapes = [p.shapes for p in pts]
     order = track_modes(eigs, shapes)
-    labels = label_tracked_modes(eigs, shapes, order, roles, mass)
+    labels = label_tracked_modes(eigs, shapes, order, roles, mass,
+                                 speeds_in_s=[p.speed_mph * IN_S_PER_MPH for p in pts])
     lam = np.array([eigs[k][order[k]] for k in range(len(pts))])              # (points, tracked modes)
     oscill = [i for i in range(lam.shape[1]) if np.mean(lam[:, i].imag > 0) > 0.5]
     # the requested speeds' first passages among the points

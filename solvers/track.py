@@ -37,10 +37,12 @@ class TrackClass:
     Omega_s: float
     Omega_A: float = OMEGA_A
     Omega_c: float = OMEGA_C
+    #: a factor the roughness A_a (so the PSD) carries: 1 for the class as tabulated (``fra:6*0.01``: a hundredth)
+    scale: float = 1.0
 
     @property
     def label(self) -> str:
-        return f"fra:{self.number}"
+        return f"fra:{self.number}" + (f"*{self.scale:g}" if self.scale != 1.0 else "")
 
     #: the amplitude that scales the spectrum (the sensitivities' ``track:A_a``)
     amplitude_name = "A_a"
@@ -139,15 +141,17 @@ class SpectrumTrack:
 
 
 #: the track inputs by specification (:func:`track_input`)
-TRACK_SPECS = ("fra:N", "erri:low", "erri:high", "psd:FILE", "measured:FILE")
+TRACK_SPECS = ("fra:N", "erri:low", "erri:high", "psd:FILE", "measured:FILE", "any of them *FACTOR (the PSD "
+               "times FACTOR)")
 
 
 def track_input(spec):
     """A track input from a specification: ``fra:1`` .. ``fra:6`` (or the number alone; FRA classes, Table 2.1),
     ``erri:low`` / ``erri:high`` (ERRI B176), ``psd:FILE`` (a user PSD table,
     :func:`railgen.solvers.track_spectra.psd_table_spectrum`), ``measured:FILE`` (a measured track geometry file:
-    its alignment's Welch spectrum, :func:`railgen.solvers.track_spectra.measured_track`).  A TrackClass or
-    SpectrumTrack passes through.
+    its alignment's Welch spectrum, :func:`railgen.solvers.track_spectra.measured_track`); any of them followed by
+    ``*FACTOR`` has its PSD times FACTOR (its amplitudes times sqrt(FACTOR): ``fra:6*1e-6``, a vanishing track).
+    A TrackClass or SpectrumTrack passes through.
 
     Parameters
     ----------
@@ -167,6 +171,21 @@ def track_input(spec):
     if hasattr(spec, "temporal_psd"):
         return spec
     text = str(spec).strip()
+    base, star, factor = text.rpartition("*")
+    if star:
+        try:
+            f = float(factor)
+        except ValueError:
+            raise ValueError(f"track {spec!r}: expected SPEC*FACTOR with FACTOR a number (the spectrum's factor, "
+                             "e.g. fra:6*0.01)") from None
+        if not f > 0:
+            raise ValueError(f"track {spec!r}: the spectrum's factor must be positive")
+        t = track_input(base)
+        if isinstance(t, TrackClass):
+            from dataclasses import replace
+            return replace(t, A_a=t.A_a * f, scale=t.scale * f)
+        from dataclasses import replace
+        return replace(t, scale=t.scale * f, label=text)
     kind, _, arg = text.partition(":")
     if not arg and kind.isdigit():
         return track_class(int(kind))

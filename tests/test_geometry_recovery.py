@@ -226,8 +226,8 @@ def test_load_geometry_on_the_model_grid_and_the_csv_route():
         assert np.allclose(g[:, 4], -g[::-1, 4], atol=1e-12)
         assert np.allclose((g[:, 0] + g[:, 1]) / 2, R0, atol=1e-8)
         path = str(gr.geometry_path(profile))
-        via_csv, _ = geometry_from_spec(MODEL, path)
-        assert np.allclose(via_csv, g, atol=1e-12)
+        via_csv, _ = geometry_from_spec(MODEL, path)            # the file's own rows (the model's grid here)
+        assert np.allclose(via_csv.as_array(MODEL.geometry_grid()), g, atol=1e-12)
     half = gr.load_geometry("heumann", grid=[-0.5, 0.0, 0.5])
     assert half.shape == (3, 5) and half[1, 0] == pytest.approx(R0)
 

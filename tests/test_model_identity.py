@@ -45,9 +45,9 @@ def test_generate_writes_to_the_user_cache_and_identity_is_content(tmp_path, cac
     # the same content under another path is the same model: found, not regenerated
     copy = tmp_path / "b" / "elsewhere.toml"
     copy.write_text(path.read_text())
-    stamp = (folder / "rhs.casadi").stat().st_mtime_ns
+    stamp = (folder / "rhs_local.casadi").stat().st_mtime_ns
     assert model_for(str(copy)).folder == folder
-    assert (folder / "rhs.casadi").stat().st_mtime_ns == stamp
+    assert (folder / "rhs_local.casadi").stat().st_mtime_ns == stamp
 
 
 def test_an_edited_description_is_a_new_model(tmp_path, cache):

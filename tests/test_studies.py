@@ -246,9 +246,14 @@ CLI_CASES = {
 }
 
 
+#: the studies without an SL take no frequency grid (an option a study does not use is an error)
+NO_GRID = ("monte-carlo", "hunting")
+
+
 @pytest.mark.parametrize("study", sorted(CLI_CASES))
 def test_every_study_runs_from_the_cli(study, tmp_path):
-    r = _railgen("study", study, *CLI_CASES[study], "--thesis-grid", "--workers", "1", "--json",
+    grid = [] if study in NO_GRID else ["--thesis-grid"]
+    r = _railgen("study", study, *CLI_CASES[study], *grid, "--workers", "1", "--json",
                  "--out", str(tmp_path), "--plot", str(tmp_path / "fig"))
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)

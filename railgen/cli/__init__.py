@@ -25,6 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
     p.add_argument("--version", action="version", version=f"railgen {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    p._railgen_sub = sub
 
     e = sub.add_parser("equations", help="print the wheelset equations of a simplification level, or compare two",
                        description="Print the lateral and yaw wheelset equations of a level of Appendix A.8, or "
@@ -45,10 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--level", help="wheelset equation level (default: the description's, thesis)")
     g.add_argument("--out", help="output folder (default: the user cache; the package's models are never "
                    "overwritten)")
-    g.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default), heuristic_saturation "
-                   "(A.9) or polach (Polach 1999/2005); the last two at level general only")
+    g.add_argument("--creep-law", help="linear_kalker, heuristic_saturation (A.9; alias shen_hedrick_elkins, she) "
+                   "or polach (Polach 1999/2005); the last two at level general only; default the description's")
     g.add_argument("--check", action="store_true", help="check that the generated models are up to date "
                    "(exit 1 and name the stale ones)")
+    g.add_argument("--force", action="store_true", help="write the models even where an up-to-date one is there "
+                   "(by default those are left as they are)")
     g.set_defaults(func=_cmd_generate)
 
     mo = sub.add_parser("models", help="list the generated models and their assumptions")
@@ -65,13 +68,23 @@ def build_parser() -> argparse.ArgumentParser:
     add_units_option(st)
     st.set_defaults(func=_cmd_statlin)
 
-    sb = sub.add_parser("stability", help="the SL branch in speed, its tracked modes and the critical speed",
+    sb = sub.add_parser("stability", help="the SL branch in speed, its tracked modes and the critical speed; "
+                        "--linear: the linear stability at the equilibrium",
                         description="Follows the branch of SL fixed points in speed (pseudo-arclength continuation), "
                         "tracks the modes by their shapes and locates the critical speed where a tracked mode crosses "
-                        "zero, or where the stable branch ends in a fold.")
+                        "zero, or where the stable branch ends in a fold.  With --linear: the eigenvalues of the "
+                        "model linearized at its equilibrium on a wheel/rail geometry (no random track), the modes "
+                        "tracked and named, and the linear critical speed (root finding on the rightmost "
+                        "eigenvalue's real part); --sl adds the SL branch's critical speed beside it.")
     add_case_options(sb, speed=False)
     add_units_option(sb)
     add_speeds_options(sb, "30:130:5")
+    sb.add_argument("--linear", action="store_true", help="linear stability at the equilibrium on --geometry (or "
+                    "the vehicle's own geometry), instead of the SL on a random track")
+    sb.add_argument("--sl", action="store_true", help="with --linear: the SL branch's critical speed beside the "
+                    "linear one (the SL options apply to it)")
+    sb.add_argument("--frequency-band", metavar="LOW:HIGH", help="with --linear: only oscillatory modes between "
+                    "LOW and HIGH Hz decide the stability and the least damped mode (e.g. 2:20)")
     sb.set_defaults(func=_cmd_stability)
 
     si = sub.add_parser("simulate", help="time-domain simulation of a generated model on random alignment",
@@ -133,9 +146,38 @@ def main(argv: list[str] | None = None) -> int:
         warnings.formatwarning = plain
 
 
+def _actions(parser, args) -> list:
+    sub = getattr(parser, "_railgen_sub", None)
+    command = getattr(args, "command", None)
+    actions = list(parser._actions)
+    if sub is not None and command in sub.choices:
+        actions += list(sub.choices[command]._actions)
+    return actions
+
+
+def _given(parser, args, argv) -> set:
+    """The ``dest`` of every option the user typed (so that a command can refuse an option it does not use, rather
+    than ignore it)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    actions = _actions(parser, args)
+    by_option = {o: a.dest for a in actions for o in a.option_strings}
+    given = set()
+    for tok in argv:
+        if tok.startswith("-"):
+            opt = tok.split("=", 1)[0]
+            if opt not in by_option:                      # an abbreviation argparse accepted
+                matches = [o for o in by_option if o.startswith(opt) and opt.startswith("--")]
+                opt = matches[0] if len(matches) == 1 else opt
+            if opt in by_option:
+                given.add(by_option[opt])
+    return given
+
+
 def _run(argv):
     parser = build_parser()
     args = parser.parse_args(argv)
+    args._given = _given(parser, args, argv)
+    args._option_names = {a.dest: a.option_strings[-1] for a in _actions(parser, args) if a.option_strings}
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

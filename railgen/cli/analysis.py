@@ -5,8 +5,8 @@ import argparse
 import json
 
 from ..units import rename_path
-from .common import (CLIError, model_for, quantity, record_in_units, run_case, sl_options, speed_range,
-                     track_of)
+from .common import (CLIError, geometry_for, model_for, quantity, record_in_units, refuse_unused, run_case,
+                     sl_options, speed_range, track_of)
 
 
 def _cmd_statlin(args: argparse.Namespace) -> int:
@@ -51,9 +51,103 @@ def _print_statlin(model, res, rec: dict, args) -> None:
         print(f"  least damped mode: {ld['frequency_hz']:.3f} Hz, damping ratio {ld['damping_ratio']:.4f}")
 
 
+#: the options of the SL that the linear analysis does not use (dest -> option)
+_SL_ONLY = {"gains": "--gains", "pdf": "--pdf", "track_class": "--track-class", "track": "--track", "grid": "--grid",
+            "scheme": "--scheme", "start_mph": "--start-mph", "route": "--route", "order": "--order"}
+
+
+def _frequency_band(text):
+    if text is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in str(text).split(":"))
+    except ValueError:
+        raise CLIError(f"--frequency-band {text!r}: expected LOW:HIGH in Hz, e.g. 2:20") from None
+    if not 0 <= lo < hi:
+        raise CLIError(f"--frequency-band {text!r}: expected 0 <= LOW < HIGH")
+    return lo, hi
+
+
+def _cmd_linear_stability(args: argparse.Namespace) -> int:
+    from ..solvers.linear_stability import linear_stability
+
+    if not args.sl:
+        refuse_unused(args, _SL_ONLY, "the linear analysis has no random track and no SL (add --sl for the SL "
+                                      "branch beside it)")
+    speeds = speed_range(args.speeds_mph)
+    model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
+    geometry, label = geometry_for(args, model)
+    try:
+        res = linear_stability(model, geometry, speeds, frequency_band_hz=_frequency_band(args.frequency_band))
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    out = res.to_dict()
+    out["inputs"].update({"vehicle": args.vehicle, "geometry_spec": label})
+    out["iterations"] = 0
+    out["rms"] = {}
+    out["least_damped_at_last_speed"] = res.least_damped[-1]
+    sw = None
+    if args.sl:
+        from ..solvers.sweep import stability_sweep
+        try:
+            sw = stability_sweep(model, speeds, start_mph=args.start_mph, **sl_options(args, model))
+        except ValueError as exc:
+            raise CLIError(str(exc)) from None
+        out["sl"] = {"critical_speed_mph": sw.critical_speed_mph, "critical": sw.critical,
+                     "inputs": {k: v for k, v in sw.to_dict(branch=False)["inputs"].items()}}
+    out = record_in_units(args, model, out)
+    if args.json:
+        print(json.dumps(out, indent=2))
+    if args.plot:
+        from ..plots import plot_linear_stability, plot_mode_shape, plot_root_locus, save_figure
+        written = save_figure(plot_linear_stability(res), args.plot, "linear_stability")
+        written += plot_root_locus({model.name: res.curves()}, args.plot, "linear_root_locus")
+        if res.critical and res.critical.get("mode_shape"):
+            written += plot_mode_shape(res.critical["mode_shape"], args.plot, "linear_critical_mode_shape",
+                                       title=f"{res.critical['mode']} at the critical speed")
+        if not args.json:
+            print("wrote " + ", ".join(str(p) for p in written))
+    if not args.json:
+        _print_linear(model, res, label, out["units_system"], sw)
+    return 0
+
+
+def _print_linear(model, res, label, system: str = "us", sw=None):
+    """The text form of a linear stability analysis: per speed the status, the least damped and the rightmost
+    mode; the critical speed with its mode; the SL's beside it."""
+    from ..units import speed_in
+    unit, V = speed_in(system)
+    band = res.inputs.get("frequency_band_hz")
+    print(f"{model.name}: linear stability at the equilibrium on {label}" +
+          (f", modes {band[0]:g}-{band[1]:g} Hz" if band else ""))
+    print(f"  {'speed':>7s} {'status':9s} {'least damped mode (Hz, damping ratio)':44s} {'rightmost real part':>22s}")
+    print(f"  {'[' + unit + ']':>7s}")
+    for v, st, ld, rm in zip(res.speeds_mph, res.status, res.least_damped, res.rightmost):
+        desc = (f"{ld['mode']} {ld['frequency_hz']:.3f}, {ld['damping_ratio']:+.4f}" if ld["mode"] else "-")
+        print(f"  {V(v):7.1f} {st:9s} {desc:44s} {rm['real']:+10.4f} 1/s ({rm['mode']})")
+    c = res.critical
+    if c is None:
+        print("no linear critical speed in the range (stable throughout)")
+    elif c["kind"] == "crossing":
+        print(f"linear critical speed: {V(c['speed_mph']):.3f} {unit}: the {c['mode']} mode crosses into "
+              f"instability at {c['frequency_hz']:.4f} Hz")
+    else:
+        print(f"no linear critical speed: {c['note']}")
+    if sw is not None:
+        cs = sw.critical
+        if cs is None:
+            print("SL critical speed: none in the range (the branch stays stable)")
+        else:
+            print(f"SL critical speed: {V(cs['speed_mph']):.3f} {unit} ({cs['kind']}, {cs.get('mode')}) on "
+                  f"{sw.inputs.get('track')}")
+
+
 def _cmd_stability(args: argparse.Namespace) -> int:
     from ..solvers.sweep import stability_sweep
 
+    if args.linear:
+        return _cmd_linear_stability(args)
+    refuse_unused(args, {"sl": "--sl", "frequency_band": "--frequency-band"}, "they are options of --linear")
     speeds = speed_range(args.speeds_mph)
     model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     try:

@@ -5,8 +5,9 @@ import argparse
 import functools
 import json
 
-__all__ = ["CLIError", "DeprecatedOption", "json_safe", "add_units_option", "record_in_units", "quantity", "model_for", "vehicle_choice", "speed_range", "sl_options", "run_case",
-           "add_case_options"]
+__all__ = ["CLIError", "DeprecatedOption", "json_safe", "add_units_option", "record_in_units", "quantity", "model_for",
+           "vehicle_choice", "speed_range", "sl_options", "run_case", "add_case_options", "geometry_for",
+           "given_options", "refuse_unused"]
 
 
 class CLIError(Exception):
@@ -57,14 +58,16 @@ def vehicle_choice(value: str | None, carbody: str | None = None):
 
 
 def model_for(vehicle: str, carbody: str | None = None, level: str | None = None,
-              creep_law: str = "linear_kalker"):
+              creep_law: str | None = None):
     """The generated model a ``--vehicle`` (and ``--carbody``, ``--level``, ``--creep-law``) names, loaded and
     checked.
 
-    A built-in vehicle's thesis-level model comes from the user cache or the package; its other levels, and a
+    The level and the creep law default to the description's (``[vehicle] level``, ``creep_law``).  A built-in
+    vehicle's own model comes from the user cache or the package; its other levels and creep laws, and a
     description file's models (identified by the file's content), are generated into the user cache when there is
     none yet (or only a stale one).
     """
+    from ..derivation.creep import creep_law as creep_law_of
     from ..models import BUILTIN_VEHICLES, ModelError, creep_law_suffix, load_model
     from ..contract import models_cache_dir
 
@@ -73,19 +76,21 @@ def model_for(vehicle: str, carbody: str | None = None, level: str | None = None
     carbody = carbody or "half"
     if carbody not in ("half", "full"):
         raise CLIError(f"--carbody {carbody!r}: use half or full")
+    description, _ = vehicle_choice(vehicle, carbody)
+    level = level or description.level
+    try:
+        creep_law = creep_law_of(creep_law or description.creep_law).name
+    except ValueError as exc:
+        raise CLIError(f"--creep-law: {exc}") from None
     suffix = creep_law_suffix(creep_law)
+    name = f"{description.name}_{carbody}_{level}{suffix}"
     if vehicle in BUILTIN_VEHICLES:
-        from ..derivation.description import builtin_description
-        name = f"{vehicle}_{carbody}_{level or 'thesis'}{suffix}"
         try:
             return load_model(name)
         except ModelError as exc:
-            if (level or "thesis") == "thesis" and not suffix:
+            if level == description.level and creep_law == description.creep_law:
                 raise CLIError(str(exc)) from None
-        description = builtin_description(vehicle)
     else:
-        description, _ = vehicle_choice(vehicle, carbody)
-        name = f"{description.name}_{carbody}_{level or description.level}{suffix}"
         try:
             model = load_model(name)
             if model.manifest["description_hash"] == description.text_hash:
@@ -98,6 +103,59 @@ def model_for(vehicle: str, carbody: str | None = None, level: str | None = None
         return load_model(name, folder=models_cache_dir())
     except (ValueError, ModelError) as exc:
         raise CLIError(str(exc)) from None
+
+
+def geometry_for(args, model, required: bool | None = None):
+    """The wheel/rail geometry of a command: ``--geometry``, else the vehicle's own (its description's
+    ``[contact] geometry``, files read from the description's folder).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    model : railgen.models.GeneratedModel
+    required : bool, optional
+        Whether a geometry must be found (default: when the model reads one; a model at the linear-profile levels
+        reads its profile constants instead, and gets a conical table of its own conicity).
+
+    Returns
+    -------
+    (table, str) or (None, None)
+        The table (an array on the model's grid or a :class:`railgen.geometry.WheelRailTable`) and its label.
+    """
+    from ..studies.specs import geometry_from_spec
+    spec = getattr(args, "geometry", None)
+    try:
+        if spec:
+            return geometry_from_spec(model, spec)
+        description, _ = vehicle_choice(getattr(args, "vehicle", None), getattr(args, "carbody", None))
+        if description.geometry:
+            return geometry_from_spec(model, description.geometry, base=description.folder)
+    except ValueError as exc:
+        raise CLIError(f"--geometry: {exc}") from None
+    if required is None:
+        required = model.reads_geometry
+    if required:
+        raise CLIError(f"{model.name} reads the wheel/rail geometry and its description names none: give --geometry "
+                       "(pair:WHEEL,RAIL, rsgeo:FILE, conical:LAMBDA, linear:LAMBDA,DELTA,A1, heumann, new_aar or "
+                       "a .csv table), or add [contact] geometry = \"...\" to the description")
+    if not model.reads_geometry:
+        from ..solvers.simulate import linear_geometry_table
+        return linear_geometry_table(model, 0.0, 0.0, 0.0), "none (the model reads its profile constants)"
+    return None, None
+
+
+def given_options(args) -> set:
+    """The options the user typed (their ``dest`` names), as :func:`railgen.cli._run` recorded them."""
+    return set(getattr(args, "_given", ()))
+
+
+def refuse_unused(args, unused: dict, why: str) -> None:
+    """A CLIError naming the options of ``unused`` (dest -> option string) that the user gave but the command does
+    not use."""
+    given = given_options(args)
+    bad = [opt for dest, opt in unused.items() if dest in given]
+    if bad:
+        raise CLIError(f"{', '.join(bad)}: {why}; leave {'it' if len(bad) == 1 else 'them'} out")
 
 
 def sl_options(args, model=None) -> dict:
@@ -156,7 +214,7 @@ def run_case(args, solve):
     """Run an analysis on the chosen model; a ValueError is a user error.  Returns (model, result, dict): the
     dict in the units of ``--units``."""
     model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
-                      getattr(args, "creep_law", "linear_kalker"))
+                      getattr(args, "creep_law", None))
     try:
         result = solve(model)
     except ValueError as exc:
@@ -183,14 +241,21 @@ def floats(text: str, option: str) -> list:
 
 
 def speed_range(text: str) -> list:
+    """The speeds [mph] of ``--speeds-mph``: START:STOP:STEP, or a comma-separated list of increasing speeds."""
+    import numpy as np
+    if "," in str(text):
+        vals = floats(text, "--speeds-mph")
+        if any(v <= 0 for v in vals) or any(b <= a for a, b in zip(vals, vals[1:])):
+            raise CLIError(f"--speeds-mph {text!r}: the speeds must be positive and increasing")
+        return vals
     try:
         lo, hi, step = (float(v) for v in text.split(":"))
     except ValueError:
-        raise CLIError(f"--speeds-mph {text!r}: expected START:STOP:STEP, e.g. 30:130:5") from None
+        raise CLIError(f"--speeds-mph {text!r}: expected START:STOP:STEP (e.g. 30:130:5) or a list (40,60,80)") \
+            from None
     if step <= 0 or hi < lo or lo <= 0:
         raise CLIError(f"--speeds-mph {text!r}: an empty or invalid speed range (START > 0, STOP >= START, "
                        "STEP > 0)")
-    import numpy as np
     return list(np.round(np.arange(lo, hi + step / 2, step), 10))
 
 
@@ -218,15 +283,19 @@ def speed_in_mph(text: str, option: str = "--speed") -> float:
 
 
 def speeds_in_mph(text: str, option: str = "--speeds") -> str:
-    """A speed range START:STOP:STEP with a unit after it (``80:200:10km/h``) as the same range in mph (the form
-    of ``--speeds-mph``)."""
+    """A speed range START:STOP:STEP, or a list A,B,C, with a unit after it (``80:200:10km/h``, ``20,60,100m/s``)
+    as the same speeds in mph (the form of ``--speeds-mph``)."""
     import re
-    m = re.fullmatch(r"\s*([-+0-9.eE]+):([-+0-9.eE]+):([-+0-9.eE]+)\s*([^\s:].*)", str(text))
-    if not m:
-        raise CLIError(f"{option} {text!r}: expected START:STOP:STEP followed by a unit, e.g. 80:200:10km/h")
-    unit = m.group(4)
-    lo, hi, step = (speed_in_mph(f"{v} {unit}", option) for v in m.groups()[:3])
-    return f"{lo!r}:{hi!r}:{step!r}"
+    m = re.fullmatch(r"\s*([-+0-9.eE]+):([-+0-9.eE]+):([-+0-9.eE]+)\s*([^\s:,].*)", str(text))
+    if m:
+        unit = m.group(4)
+        lo, hi, step = (speed_in_mph(f"{v} {unit}", option) for v in m.groups()[:3])
+        return f"{lo!r}:{hi!r}:{step!r}"
+    m = re.fullmatch(r"\s*((?:[-+0-9.eE]+,)+[-+0-9.eE]+)\s*([^\s:,].*)", str(text))
+    if m:
+        return ",".join(repr(speed_in_mph(f"{v} {m.group(2)}", option)) for v in m.group(1).split(","))
+    raise CLIError(f"{option} {text!r}: expected START:STOP:STEP followed by a unit, e.g. 80:200:10km/h (or a list "
+                   "A,B,C followed by a unit, e.g. 20,60,100m/s)")
 
 
 class _SpeedAction(argparse.Action):
@@ -280,15 +349,18 @@ def add_case_options(p, speed: bool):
     p.add_argument("--scheme", default="newton", choices=("newton", "anderson", "thesis"),
                    help="how sigma = S(sigma) is solved: newton (default, exact Jacobian), anderson, or thesis "
                    "(the listing's (4.26)-(4.27))")
-    p.add_argument("--start-mph", type=float, default=30.0,
-                   help="speed where the branch of fixed points starts (default 30); higher speeds are reached by "
-                   "continuation")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--start-mph", type=float, default=30.0,
+                   help="speed where the branch of fixed points starts (default 30 mph); higher speeds are reached "
+                   "by continuation")
+    g.add_argument("--start-speed", action=_SpeedAction, dest="start_mph", metavar="QUANTITY",
+                   help="the same with a unit, e.g. 50km/h")
     p.add_argument("--geometry", help="a wheel/rail geometry whose describing functions replace the Appendix D "
                    "tables: pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table")
     p.add_argument("--level", help="wheelset equation level (default thesis): general, linear_creep, thesis, "
                    "small_angle, linear_profile or conical (generated into the user cache when needed)")
-    p.add_argument("--creep-law", default="linear_kalker", help="linear_kalker (default), heuristic_saturation "
-                   "or polach (level general)")
+    p.add_argument("--creep-law", help="linear_kalker, heuristic_saturation (alias shen_hedrick_elkins, she) or "
+                   "polach (level general); default the description's (linear_kalker for the built-in SDP40)")
     p.add_argument("--route", choices=("tables", "elements"),
                    help="how the equivalent gains are made: tables (the thesis level's describing functions; its "
                    "default) or elements (Gaussian gains of the generated wheel/rail elements by quadrature; every "

@@ -58,9 +58,11 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         stale = 0
         present = {m["model"] for m in manifests}
         if not args.out:                   # the package ships the built-in vehicles' models
+            from ..derivation.description import builtin_description
             for vehicle in BUILTIN_VEHICLES:
+                d = builtin_description(vehicle)
                 for variant in ("half", "full"):
-                    name = default_model_name(variant, vehicle=vehicle)
+                    name = default_model_name(variant, d.level, vehicle, d.creep_law)
                     if name not in present:
                         print(f"{name}: missing; generate it with: railgen generate --vehicle {vehicle} "
                               f"--carbody {variant} --out {folder}")
@@ -73,7 +75,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
             else:
                 print(f"{m['model']}: up to date")
         return 1 if stale else 0
-    from ..derivation.creep import CREEP_LAWS
+    from ..derivation.creep import creep_law as creep_law_of
     from ..derivation.generate import generate
     from ..derivation.levels import LEVELS
 
@@ -81,13 +83,29 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         raise CLIError(f"unknown level {args.level!r}; known levels: {', '.join(LEVELS)}")
     description, variants = vehicle_choice(args.vehicle, args.carbody)
     t0 = time.perf_counter()
-    if args.creep_law not in CREEP_LAWS:
-        raise CLIError(f"unknown creep law {args.creep_law!r}; known creep laws: {', '.join(CREEP_LAWS)}")
-    out = Path(args.out) if args.out else models_cache_dir()
+    creep_law = args.creep_law or description.creep_law
     try:
-        folders = generate(description, variants, args.level, out, creep_law=args.creep_law)
+        creep_law = creep_law_of(creep_law).name
     except ValueError as exc:
         raise CLIError(str(exc)) from None
+    out = Path(args.out) if args.out else models_cache_dir()
+    level = args.level or description.level
+    todo = []
+    for variant in variants:
+        name = default_model_name(variant, level, description.name, creep_law)
+        folder = out / name
+        if not args.force and (folder / "manifest.json").is_file():
+            manifest = json.loads((folder / "manifest.json").read_text())
+            if manifest.get("description_hash") == description.text_hash and not check_model(manifest, folder):
+                print(f"up to date: {folder} (--force writes it again)")
+                continue
+        todo.append(variant)
+    folders = []
+    if todo:
+        try:
+            folders = generate(description, tuple(todo), args.level, out, creep_law=creep_law)
+        except ValueError as exc:
+            raise CLIError(str(exc)) from None
     for f in folders:
         print(f"wrote {f}")
     print(f"generated {len(folders)} model(s) in {time.perf_counter() - t0:.1f} s")

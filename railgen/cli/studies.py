@@ -4,8 +4,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import (CLIError, DeprecatedOption, add_units_option, floats, json_safe, model_for, record_in_units,
-                     speed_range, vehicle_choice)
+from .common import (CLIError, DeprecatedOption, _SpeedAction, _SpeedsAction, add_units_option, floats, json_safe,
+                     model_for, record_in_units, speed_range, vehicle_choice)
 
 #: the studies' CLI names -> their names in :data:`railgen.studies.STUDIES`
 STUDY_NAMES = {"speed-sweep": "speed_sweep", "profiles": "profile_comparison", "track-classes": "track_class_study",
@@ -28,6 +28,40 @@ STUDY_HELP = {
 }
 
 
+#: the options each study reads (their dest names), beyond the ones every study has (:data:`_EVERY_STUDY`); a
+#: study given an option it does not read refuses it
+_STUDY_OPTIONS = {
+    "speed-sweep": {"speeds_mph", "gains", "pdf", "track_class", "grid", "geometry", "level", "creep_law"},
+    "profiles": {"speeds_mph", "profiles", "pdf", "track_class", "grid"},
+    "breakout": {"speeds_mph", "torques", "gains", "pdf", "track_class", "grid"},
+    "hardening": {"speeds_mph", "track_classes", "gains", "pdf", "grid"},
+    "track-classes": {"speed_mph", "track_classes", "gains", "pdf", "grid", "geometry", "level", "creep_law"},
+    "clearances": {"speed_mph", "speeds_mph", "gains", "pdf", "track_class", "grid"},
+    "half-vs-full": {"speed_mph", "gains", "pdf", "track_class", "grid", "geometry"},
+    "levels": {"geometry", "levels", "creep_laws", "speed_mph", "speeds_mph", "track_class", "duration", "seed",
+               "models_dir", "no_sl"},
+    "monte-carlo": {"geometry", "gains", "seeds", "speed_mph", "track_class", "duration", "level", "creep_law"},
+    "hunting": {"geometry", "gains", "speeds_mph", "initial_excursion", "method", "rate", "settle", "no_refine",
+                "floor", "tolerance", "duration", "level", "creep_law"},
+    "sl-vs-simulation": {"geometry", "gains", "speed_mph", "pdfs", "track_class", "duration", "seeds", "grid",
+                         "level", "creep_law"},
+}
+#: what every study takes
+_EVERY_STUDY = {"study", "units", "vehicle", "carbody", "workers", "scheduler", "out", "csv", "netcdf", "plot",
+                "json"}
+
+
+def _refuse_unused(args, parser_actions) -> None:
+    """An option the chosen study does not read is an error (not ignored)."""
+    from .common import given_options
+    used = _STUDY_OPTIONS.get(args.study, set()) | _EVERY_STUDY
+    bad = sorted(given_options(args) - used)
+    if bad:
+        names = [parser_actions.get(d, "--" + d.replace("_", "-")) for d in bad]
+        raise CLIError(f"study {args.study} does not use {', '.join(names)}; leave "
+                       f"{'it' if len(names) == 1 else 'them'} out")
+
+
 def _geometry(model, spec):
     from ..studies.specs import geometry_from_spec
     try:
@@ -36,12 +70,32 @@ def _geometry(model, spec):
         raise CLIError(str(exc)) from None
 
 
+def _simulation_geometry(args, model):
+    """The wheel/rail geometry of a simulation study: --geometry, else the vehicle's own (its description's
+    [contact] geometry), else -- for the SDP40's wheels only -- the geometry recovered from the Appendix D tables
+    (--gains, default heumann)."""
+    from ..solvers.wheel_rail_gains import check_tables_fit
+    from .common import geometry_for
+    if args.geometry:
+        return _geometry(model, args.geometry)
+    table, label = geometry_for(args, model, required=False)
+    if table is not None and model.reads_geometry:
+        return table, label
+    try:
+        check_tables_fit(model.parameter_of("half_gauge"), model.parameter_of("rolling_radius"),
+                         args.gains or "heumann")
+    except ValueError as exc:
+        raise CLIError(f"study {args.study}: {exc}") from None
+    return _geometry(model, args.gains or "heumann")
+
+
 def _run_study(args):
     from .. import studies as S
 
     name = args.study
     if name not in STUDY_HELP:
         raise CLIError(f"unknown study {name!r}; known studies: {', '.join(STUDY_HELP)}")
+    _refuse_unused(args, getattr(args, "_option_names", {}))
     par = {"workers": args.workers, "scheduler": args.scheduler, "progress": False if args.json else None}
     gains_given, args.gains = args.gains, args.gains or "heumann"
     grid = args.grid
@@ -55,7 +109,7 @@ def _run_study(args):
                               speed_mph=args.speed_mph or 40.0, speeds_mph=speeds, track_class=args.track_class,
                               duration_s=args.duration or 30.0, seed=args.seed, out=args.models_dir,
                               sl=not args.no_sl, **par)
-    model = model_for(args.vehicle, getattr(args, "carbody", None))
+    model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     pdf = args.pdf
     # the SL studies: the Appendix D tables (--gains), or the describing functions of a geometry (--geometry)
     sl_geo = {}
@@ -89,7 +143,7 @@ def _run_study(args):
             sl_geo["geometry"] = _geometry(half, args.geometry)[0]
         return S.half_vs_full(half, full, args.speed_mph or 95.0, args.gains, pdf, args.track_class, grid,
                               **sl_geo, **par)
-    geometry, label = _geometry(model, args.geometry or args.gains)
+    geometry, label = _simulation_geometry(args, model)
     seeds = [int(s) for s in floats(args.seeds, "--seeds")]
     if name == "hunting":
         return S.hunting_study(model, geometry, speeds, initial_excursion=args.initial_excursion, method=args.method,
@@ -150,7 +204,10 @@ def cmd_study(args) -> int:
     if args.plot:
         written += [str(p) for p in res.plot(args.plot)]
     # the units of what is printed: the study's vehicle (its nonlinearity inputs' units; the same at every level)
-    rec = record_in_units(args, model_for(args.vehicle, getattr(args, "carbody", None)), res.to_dict())
+    rec = record_in_units(args, model_for(args.vehicle, getattr(args, "carbody", None),
+                                          getattr(args, "level", None) if args.study != "levels" else None,
+                                          getattr(args, "creep_law", None) if args.study != "levels" else None),
+                          res.to_dict())
     if args.json:
         rec["written"] = written
         print(json.dumps(rec, indent=2))
@@ -215,8 +272,18 @@ def add_parsers(sub) -> None:
     s.add_argument("--pdfs", default="gaussian,trapezoidal", help="densities (study sl-vs-simulation)")
     s.add_argument("--track-class", type=int, default=6)
     s.add_argument("--track-classes", default="6,5,4", help="classes (track-classes, hardening)")
-    s.add_argument("--speeds-mph", help="START:STOP:STEP for the sweeps")
-    s.add_argument("--speed-mph", type=float, help="the speed of one-speed studies")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--speeds-mph", dest="speeds_mph", help="START:STOP:STEP (or A,B,C) [mph] for the sweeps")
+    g.add_argument("--speeds", action=_SpeedsAction, dest="speeds_mph", metavar="RANGE",
+                   help="the same with a unit, e.g. 80:200:10km/h or 20,60,100m/s")
+    g = s.add_mutually_exclusive_group()
+    g.add_argument("--speed-mph", type=float, dest="speed_mph", help="the speed of one-speed studies [mph]")
+    g.add_argument("--speed", action=_SpeedAction, dest="speed_mph", metavar="QUANTITY",
+                   help="the same with a unit, e.g. 160km/h")
+    s.add_argument("--level", help="the wheelset equation level of the study's model (default the description's); "
+                   "the levels study takes --levels")
+    s.add_argument("--creep-law", help="the creep law of the study's model (default the description's); the levels "
+                   "study takes --creep-laws")
     s.add_argument("--torques", default="1e5,1e4", help="breakout torques [lb in] (study breakout)")
     s.add_argument("--geometry", help="wheel/rail table for simulations: a profile name, conical:, linear: or CSV")
     s.add_argument("--seeds", default="0", help="track realizations (monte-carlo, sl-vs-simulation)")

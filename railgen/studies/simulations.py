@@ -155,8 +155,9 @@ def hunting_study(model, geometry, speeds_mph, *, initial_excursion=0.2, method=
     ----------
     model : railgen.models.GeneratedModel
         Any level.
-    geometry : numpy.ndarray
-        Wheel/rail table on the model's grid.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table on its own grid, read over its own range; or an array on the model's
+        grid).
     speeds_mph : sequence of float
         Increasing speeds: the ramp runs from the last down to the first; the disturbed runs scan them.
     initial_excursion : float
@@ -194,7 +195,7 @@ def hunting_study(model, geometry, speeds_mph, *, initial_excursion=0.2, method=
         return StudyResult("hunting_study", inputs, d.table, summary,
                            {"diagram": {"cycles": dd["cycles"], "critical_speed_mph": d.critical_speed_mph,
                                         "rate_mph_per_s": d.rate_mph_per_s, "inputs": dd["inputs"]},
-                            "bisection": d.bisection},
+                            "bisection": d.bisection, "cycle_shape": d.cycle_shape},
                            ["the ramping method on a perfect track: the limit cycle followed down in speed from a "
                             "hunting state; the result is the lowest speed at which that limit cycle exists"])
     if method != "disturbed":
