@@ -100,6 +100,16 @@ def excursion_density(pdf, clearance: float | None = None) -> Density:
                      f"{', '.join(k for k in DENSITIES if k != 'gaussian') or '(none registered)'}")
 
 
+def _slope_at_zero(x, f) -> float:
+    """The slope at dy = 0 of a function tabulated on ``x``: the central difference of the rows around zero (a row at
+    zero itself is skipped: an odd function's value there is zero anyway)."""
+    k = int(np.searchsorted(x, 0.0))
+    lo = k - 1 if k > 0 else 0
+    hi = k + 1 if k < len(x) and abs(x[k]) <= 1e-12 * max(1.0, np.max(np.abs(x))) else k
+    hi = min(hi, len(x) - 1)
+    return float((f[hi] - f[lo]) / (x[hi] - x[lo]))
+
+
 def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, clearance: float | None = None,
                      profile: str = "custom", tail: float = 0.02) -> GeometryGainTable:
     """The five geometry gains against sigma for a geometry table and a density.
@@ -114,7 +124,9 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
         ``gaussian``, ``trapezoidal`` (fixed parameter ``clearance``, the axle clearance, Section 5.3) or a
         registered density (see :func:`excursion_density`).
     sigmas : array_like, optional
-        rms excursions of the table rows (default 0.005-0.40 in by 0.005).
+        rms excursions of the table rows (default 0.005-0.40 in by 0.005, and for the Gaussian a first row at 0: the
+        gains' limit at a vanishing rms, the slopes of the odd functions at the centred position -- so that the SL
+        on a vanishing track tends to the linear model).
     tail : float
         Largest density mass allowed beyond the table's range (default 2 %, sigma = 0.40 in on a +-1 in table);
         more is an error (the table is too short).  The gain is a ratio of two integrals over the table, so the
@@ -136,11 +148,17 @@ def describing_table(model, geometry, pdf: str = "gaussian", sigmas=None, cleara
     vals = geometry_function_values(model, rows)
     a = model.parameter_of("half_gauge")
     dens = excursion_density(pdf, clearance)
+    zero_row = sigmas is None and dens is GAUSSIAN
     sigmas = np.arange(0.005, 0.4001, 0.005) if sigmas is None else np.asarray(sigmas, float)
     funcs = {"lambda": vals["half_radius_difference"], "k_phi": a * vals["phi"], "k_g": a * vals["Delta_L"],
              "k_delta1": a * vals["Delta_1"], "k_delta2": a * vals["Delta_2"]}
     rows = []
-    for s in sigmas:
+    if zero_row:
+        # a vanishing rms: the Gaussian tends to the centred position and each gain E[x f] / sigma^2 to the slope of
+        # its odd function there (the central difference of the rows around zero): the linear gains
+        rows.append([_slope_at_zero(x, funcs[c]) for c in GAIN_COLUMNS])
+        sigmas = np.concatenate([[0.0], sigmas])
+    for s in sigmas[1 if zero_row else 0:]:
         w = dens.pdf(x, s)
         mass = integrate.trapezoid(w, x)
         if 1.0 - mass > tail:

@@ -4,7 +4,7 @@ what each modelling option is worth, and the nonlinear bifurcation diagram by th
     python docs/scripts/peer_vehicle.py            # about 5 minutes on 2 cores
 
 Writes docs/figures/peer_vehicle_summary.json, peer_vehicle_options.csv, peer_vehicle_bifurcation.csv and the figures
-peer_vehicle_linear.png, peer_vehicle_bifurcation.png (and .svg).  Every variant of the car is its description with
+peer_vehicle_linear.png, peer_vehicle_bifurcation.png.  Every variant of the car is its description with
 one entry changed, generated into a temporary folder; nothing is tuned.
 """
 from __future__ import annotations
@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from railgen.derivation.description import builtin_description_raw, parse_description
+from railgen.derivation.description import parse_description
+from railgen.models import builtin_description_raw
 from railgen.derivation.generate import generate
 from railgen.geometry import WheelRailTable
 from railgen.models import load_model
@@ -58,6 +59,12 @@ def critical(model, table, lo=90.0, hi=135.0, step=5.0):
 def rightmost(model, table, speeds_ms):
     r = linear_stability(model, table, np.asarray(speeds_ms) * MPH_PER_MS, frequency_band_hz=BAND)
     return [complex(x["real"], x["imag"]) for x in r.rightmost], r
+
+
+def _png(axes, stem):
+    """The figure as PNG only (the bifurcation diagram's SVG holds every cycle: megabytes)."""
+    fig = np.ravel(axes)[0].figure
+    fig.savefig(FIG / f"{stem}.png", dpi=110, metadata={"Software": None})
 
 
 def main():
@@ -115,8 +122,9 @@ def main():
         raw = copy.deepcopy(raw0)
         raw["contact"]["creep_coefficients"] = "constant"
         raw["contact"].pop("shear_modulus")
-        raw["parameters"].update(f11=f"{G * a_ * b_ * c22!r} lbf", f12=f"{G * (a_ * b_) ** 1.5 * c23!r} lbf*in",
-                                 f22="0 lbf*in^2", f33=f"{G * a_ * b_ * c11!r} lbf")
+        raw["parameters"].update(f11=f"{float(G * a_ * b_ * c22)!r} lbf",
+                                 f12=f"{float(G * (a_ * b_) ** 1.5 * c23)!r} lbf*in",
+                                 f22="0 lbf*in^2", f33=f"{float(G * a_ * b_ * c11)!r} lbf")
         raw["wheelset"].update(f11="f11", f12="f12", f22="f22", f33="f33")
         add("creep that follows the contact", "off: the centred contact's coefficients at every excursion",
             model_of(raw, tmp, "constant_creep"))
@@ -151,6 +159,11 @@ def main():
                                                  C33_R=ratio * cv[:, 3] ** 2 / cv[:, 2])
         add("spin moment", f"on, with C33 = {ratio:.4f} C23^2/C22 (ASSUMED: the table has no C33)",
             spin_model, spin_table)
+        # a peer's C11 (Kalker: longitudinal) copied into railgen's f11 (the thesis: lateral): the two swapped
+        sw = dytsi_settings.values(g, ["C11_L", "C22_L", "C11_R", "C22_R"])
+        swapped = dytsi_settings.with_columns(C11_L=sw[:, 1], C22_L=sw[:, 0], C11_R=sw[:, 3], C22_R=sw[:, 2])
+        add("naming of the coefficients", "Kalker's C11 (longitudinal) and C22 (lateral) swapped",
+            table=swapped)
         summary["options"] = variants
         with open(FIG / "peer_vehicle_options.csv", "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(variants[0]))
@@ -159,14 +172,14 @@ def main():
         # --- the linear picture ----------------------------------------------------------------------------------
         import matplotlib
         matplotlib.use("Agg")
-        from railgen.plots import plot_linear_stability, save_figure
+        from railgen.plots import plot_linear_stability
         r = linear_stability(base, dytsi_settings, np.arange(20.0, 130.1, 2.0) * MPH_PER_MS, frequency_band_hz=BAND)
         axes = plot_linear_stability(r, speed_unit="m/s")
         d = np.array([[v, ref[v].real, ref[v].imag / (2 * np.pi)] for v in speeds])
         axes[0].plot(d[:, 0], d[:, 1], "k.", ms=3, label="DYTSI (its own Jacobian)")
         axes[1].plot(d[:, 0], d[:, 2], "k.", ms=3)
         axes[0].legend(fontsize=7)
-        save_figure(axes, FIG, "peer_vehicle_linear")
+        _png(axes, "peer_vehicle_linear")
         # --- the nonlinear critical speed: the ramping method -----------------------------------------------------
         from railgen.solvers.hunting import ramp_bifurcation
         t0 = time.perf_counter()
@@ -186,7 +199,7 @@ def main():
             w.writerows(diagram.table)
         from railgen.plots import plot_bifurcation
         ax = plot_bifurcation(diagram)
-        save_figure(ax, FIG, "peer_vehicle_bifurcation")
+        _png(ax, "peer_vehicle_bifurcation")
         print(f"ramp: {summary['ramp']['critical_speed_m_s']:.2f} m/s ({diagram.outcome.value}) in {t_ramp:.0f} s")
     summary["seconds"] = time.perf_counter() - t_all
     (FIG / "peer_vehicle_summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")

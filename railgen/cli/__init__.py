@@ -93,9 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
     si.add_argument("--vehicle", default="half", help="half (default) or full: the SDP40; or a built-in vehicle "
                     "(sdp40, coach) or a description file, with --carbody")
     si.add_argument("--carbody", choices=("half", "full"), help="the carbody variant of --vehicle (default half)")
-    si.add_argument("--geometry", default="conical:0.05", help="heumann or new_aar (recovered from Appendix D), "
-                    "pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1 or a CSV table "
-                    "(dy, r_L, r_R, delta_L, delta_R, phi)")
+    si.add_argument("--geometry", help="the wheel/rail geometry: heumann or new_aar (recovered from Appendix D), "
+                    "pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]], conical:LAMBDA, linear:LAMBDA,DELTA,A1, rsgeo:FILE (a DYTSI "
+                    "contact table) or a .csv table (docs: its format); default the vehicle's own ([contact] "
+                    "geometry of its description); a vehicle without one needs it")
+    si.add_argument("--level", help="wheelset equation level (default the description's)")
+    si.add_argument("--creep-law", help="creep law (level general; default the description's)")
     si.add_argument("--profile", dest="geometry", action=DeprecatedOption, new="--geometry", help=argparse.SUPPRESS)
     add_speed_options(si, required=True)
     si.add_argument("--track-class", type=int, default=6)

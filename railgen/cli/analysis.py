@@ -219,18 +219,27 @@ def _print_sweep(model, sw, system: str = "us"):
         print(f"critical speed: {V(c['speed_mph']):.2f} {unit} ({c.get('note', c['kind'])})")
 
 
+def _length_unit(args, model) -> str:
+    """The unit of a length in the messages of a run: mm in SI (``--units si``, or a description in SI), else in."""
+    from ..units import description_unit_system
+    system = getattr(args, "units", None) or description_unit_system(model.description_raw())
+    return "mm" if system == "si" else "in"
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..solvers.simulate import simulate
-    from ..studies.specs import geometry_from_spec
+    from ..solvers.simulate import ExcursionOutOfTable, simulate
     from ..solvers.statistics import psd, trace_statistics
 
-    model = model_for(args.vehicle, getattr(args, "carbody", None))
+    model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
+                      getattr(args, "creep_law", None))
+    table, profile = geometry_for(args, model)
     try:
-        table, profile = geometry_from_spec(model, args.geometry)
         sim = simulate(model, table, args.speed_mph, track_of(args), args.duration, args.seed, dt=args.dt,
                        save_every=1)
+    except ExcursionOutOfTable as exc:
+        raise CLIError(exc.describe(_length_unit(args, model))) from None
     except ValueError as exc:
         raise CLIError(str(exc)) from None
     dt = sim.inputs["dt"]

@@ -114,8 +114,9 @@ def geometry_for(args, model, required: bool | None = None):
     args : argparse.Namespace
     model : railgen.models.GeneratedModel
     required : bool, optional
-        Whether a geometry must be found (default: when the model reads one; a model at the linear-profile levels
-        reads its profile constants instead, and gets a conical table of its own conicity).
+        Whether a geometry must be found (default: when the model reads one).  A model at a linear-profile level
+        (``linear_profile``, ``conical``) without --geometry gets its level's own profile, a table of its constants
+        lambda, Delta, a1 (the suspension sees the table's roll; the wheelset equations assume the constants).
 
     Returns
     -------
@@ -124,6 +125,15 @@ def geometry_for(args, model, required: bool | None = None):
     """
     from ..studies.specs import geometry_from_spec
     spec = getattr(args, "geometry", None)
+    level = model.manifest.get("level")
+    if not spec and level in ("linear_profile", "conical"):
+        # the level's own profile (A.8.17, A.8.20): its constants, so that the table's roll (which the suspension
+        # sees) is the one the wheelset equations assume
+        from ..solvers.simulate import linear_geometry_table
+        P = dict(zip(model.parameter_names, model.parameters()))
+        delta = 0.0 if level == "conical" else P["Delta"]
+        return (linear_geometry_table(model, P["lambda"], delta, P["a1"]),
+                f"the {level} level's own profile (lambda {P['lambda']:g}, Delta {delta:g}, a1 {P['a1']:g})")
     try:
         if spec:
             return geometry_from_spec(model, spec)
@@ -138,9 +148,6 @@ def geometry_for(args, model, required: bool | None = None):
         raise CLIError(f"{model.name} reads the wheel/rail geometry and its description names none: give --geometry "
                        "(pair:WHEEL,RAIL, rsgeo:FILE, conical:LAMBDA, linear:LAMBDA,DELTA,A1, heumann, new_aar or "
                        "a .csv table), or add [contact] geometry = \"...\" to the description")
-    if not model.reads_geometry:
-        from ..solvers.simulate import linear_geometry_table
-        return linear_geometry_table(model, 0.0, 0.0, 0.0), "none (the model reads its profile constants)"
     return None, None
 
 
@@ -168,6 +175,16 @@ def sl_options(args, model=None) -> dict:
     if getattr(args, "geometry", None):
         from ..studies.specs import geometry_from_spec
         o["geometry"], _ = geometry_from_spec(model, args.geometry)
+    elif model is not None:
+        # a vehicle whose wheels are not the SDP40's gets its own geometry's describing functions (the Appendix D
+        # tables, and the geometry recovered from them, are the SDP40's wheels and are refused for others)
+        from ..solvers.wheel_rail_gains import check_tables_fit
+        try:
+            check_tables_fit(model.parameter_of("half_gauge"), model.parameter_of("rolling_radius"), args.gains)
+        except ValueError:
+            table, _ = geometry_for(args, model, required=False)
+            if table is not None:
+                o["geometry"] = table
     return o
 
 

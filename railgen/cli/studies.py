@@ -204,10 +204,12 @@ def cmd_study(args) -> int:
     if args.plot:
         written += [str(p) for p in res.plot(args.plot)]
     # the units of what is printed: the study's vehicle (its nonlinearity inputs' units; the same at every level)
+    d = res.to_dict()
+    if res.name == "hunting_study" and res.curves.get("cycle_shape"):
+        d["cycle_shape"] = res.curves["cycle_shape"]
     rec = record_in_units(args, model_for(args.vehicle, getattr(args, "carbody", None),
                                           getattr(args, "level", None) if args.study != "levels" else None,
-                                          getattr(args, "creep_law", None) if args.study != "levels" else None),
-                          res.to_dict())
+                                          getattr(args, "creep_law", None) if args.study != "levels" else None), d)
     if args.json:
         rec["written"] = written
         print(json.dumps(rec, indent=2))
@@ -217,6 +219,14 @@ def cmd_study(args) -> int:
     _print_rows(rec["summary"] if res.name not in ("half_vs_full", "clearance_study") else rec["table"])
     if res.name in ("half_vs_full", "clearance_study"):
         _print_rows(rec["summary"])
+    shape = res.curves.get("cycle_shape") if res.name == "hunting_study" else None
+    if shape:
+        from ..units import speed_in
+        unit, V = speed_in(rec["units_system"])
+        big = sorted(shape["shape"].items(), key=lambda kv: -kv[1]["magnitude"])[:6]
+        print(f"limit cycle at {V(shape['speed_mph']):.1f} {unit}: {shape['frequency_hz']:.3f} Hz; its shape "
+              "(first harmonic, largest first): " + ", ".join(f"{k} {v['magnitude']:.3g} at {v['phase_deg']:+.0f} deg"
+                                                             for k, v in big))
     for n in res.notes:
         print(f"note: {n}")
     for w in written:
