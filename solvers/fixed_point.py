@@ -148,13 +148,15 @@ def solve_fixed_point(problem, sigma0, scheme: str = "newton", *, tol: float | N
                       first.history + second.history, "anderson", second.out_of_table, second.message + note)
 
 
-def _residual(problem, x):
-    """F(x) = log S(exp x) - x, or None beyond a table (the flag says so)."""
+def _residual(problem, x, notes=None):
+    """F(x) = log S(exp x) - x, or None beyond a table (the flag says so; ``notes`` collects the tables' words)."""
     if not np.all(np.abs(x) < 50.0):
         return None
     try:
         c = problem.computed_sigma(np.exp(x))
-    except OutOfTableError:
+    except OutOfTableError as exc:
+        if notes is not None:
+            notes.append(str(exc))
         return None
     if not np.all(np.isfinite(c)) or np.any(c <= 0):
         return None
@@ -162,7 +164,7 @@ def _residual(problem, x):
 
 
 def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
-    history, hit_table = [], False
+    history, hit_table, notes = [], False, []
     # a far start: cheap Anderson iterations (no Jacobian) until the residual is below ``warm``, then Newton
     pre = _anderson(problem, sigma0, warm, 15) if warm else None
     done = 0
@@ -191,7 +193,7 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
         accepted = None
         lam = 1.0
         while lam >= 1.0 / 64:
-            Fn = _residual(problem, x + lam * dx)
+            Fn = _residual(problem, x + lam * dx, notes)
             if Fn is None:
                 hit_table = True
             elif Fn @ Fn <= (1.0 - 1e-4 * lam) * f2:
@@ -209,7 +211,7 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
                     continue
                 big = np.max(np.abs(step))
                 step = step / big if big > 1.0 else step
-                Fn = _residual(problem, x + step)
+                Fn = _residual(problem, x + step, notes)
                 if Fn is not None and Fn @ Fn <= (1.0 - 1e-4) * f2:
                     accepted = x + step
                     break
@@ -220,7 +222,7 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
             mu = 1e-3 * max(np.max(np.diag(JTJ)), 1e-12)
             for _ in range(12):
                 step = np.linalg.solve(JTJ + mu * np.eye(len(x)), -g)
-                Fn = _residual(problem, x + step)
+                Fn = _residual(problem, x + step, notes)
                 if Fn is None:
                     hit_table = True
                 elif Fn @ Fn < f2:
@@ -230,7 +232,8 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
         if accepted is None:
             return FixedPoint(np.exp(x), False, done + it, res, history, "newton", hit_table,
                               f"did not converge: no step reduces the residual {res:.3g}"
-                              + (" (held back by a gain table's range)" if hit_table else ""))
+                              + (f" (held back by a gain table's range: {notes[-1]})" if notes else
+                                 " (held back by a gain table's range)" if hit_table else ""))
         x = accepted
         try:
             F, J = problem.log_jacobian(x)

@@ -485,13 +485,14 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
     else:
         raise ValueError(f"unknown integration method {method!r}; known: rk4, rk4_python, cvodes")
     X = np.hstack([x_init[:, None], np.array(X)])
-    blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
-    if np.any(blown):
-        bad = int(np.argmax(np.any(blown, axis=0)))
-        raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s (step {dt} s): reduce --dt or check the "
-                         "model and geometry")
     lateral = lateral_indices(model, "wheelset")
-    _check_in_table(geometry, X[lateral, :] - Uall[:m, ::4], dt)
+    blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
+    end = int(np.argmax(np.any(blown, axis=0))) if np.any(blown) else X.shape[1]
+    # leaving the table comes first (a run beyond it soon blows up: the table's extrapolation is no contact)
+    _check_in_table(geometry, X[lateral, :end] - Uall[:m, ::4][:, :end], dt)
+    if end < X.shape[1]:
+        raise ValueError(f"the integration diverged at t = {end * dt:.3f} s (step {dt} s): reduce --dt or check the "
+                         "model and geometry")
     keep = slice(0, n_steps + 1, save_every)
     Zx, Zu = (v.full() for v in model.z_maps()(p))       # the nonlinearity inputs are linear in x and u
     Z = Zx @ X + Zu @ Uall[:, ::4]
@@ -579,13 +580,14 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
     flat = _compiled_step(model, p, float(v_steps[0]) * MPH, geometry, dt, flange_clearance)
     X, S = _run_steps(flat, x_init, np.zeros((2 * m * 5, n_steps)), v_steps * MPH)
     X = np.hstack([x_init[:, None], X])
+    lateral = lateral_indices(model, "wheelset")
     blown = ~np.isfinite(X) | (np.abs(X) > 1e6)
-    if np.any(blown):
-        bad = int(np.argmax(np.any(blown, axis=0)))
+    end = int(np.argmax(np.any(blown, axis=0))) if np.any(blown) else X.shape[1]
+    _check_in_table(geometry, X[lateral, :end], dt)
+    if end < X.shape[1]:
+        bad = end
         raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s ({v_steps[min(bad, n_steps - 1)]:.2f} "
                          f"mph, step {dt} s): reduce dt or check the model and geometry")
-    lateral = lateral_indices(model, "wheelset")
-    _check_in_table(geometry, X[lateral, :], dt)
     keep = slice(0, n_steps + 1, int(save_every))
     Zx, _ = (v.full() for v in model.z_maps()(p))       # no track input: z = Zx x
     Z = Zx @ X

@@ -355,8 +355,11 @@ class EquivalentLinearization:
             return dq, de
         dM, dC, dK, dB0, dB1 = self.matrix_derivatives(gains)
         n = self.n
-        blocks = [dK[used], dC[used]] + ([] if self.mass_is_constant else [dM[used]])
         from scipy.sparse import csr_matrix
+        if len(used) == 0:                  # no gain moves with sigma here (every one held, or at a table's end)
+            return (csr_matrix((0, (2 if self.mass_is_constant else 3) * n)),
+                    csr_matrix((0, dB0.shape[2] + dB1.shape[2])))
+        blocks = [dK[used], dC[used]] + ([] if self.mass_is_constant else [dM[used]])
         dq = csr_matrix(np.concatenate(blocks, axis=2).reshape(len(used) * n, -1))
         de = csr_matrix(np.concatenate([dB0[used], dB1[used]], axis=2).reshape(len(used) * n, -1))
         if affine:
@@ -492,9 +495,10 @@ class EquivalentLinearization:
         var_z = self._integrate(np.abs(Hz) ** 2)
         residual = self._solution_residual(fp.sigma, var_z)
         if message is None:
+            top = mds["eigenvalues"][int(np.argmax(mds["eigenvalues"].real))]
             message = "converged: a stationary response" if stable else (
-                "a fixed point exists, but the equivalent linear system is unstable (least damped mode "
-                f"{ld['frequency_hz']:.3g} Hz, real part {ld['real']:.3g} 1/s): past the critical speed, the SL answer "
+                "a fixed point exists, but the equivalent linear system is unstable (its rightmost eigenvalue "
+                f"{top.real:.3g} 1/s at {abs(top.imag) / (2 * np.pi):.3g} Hz): past the critical speed, the SL answer "
                 "is not a stationary response")
         names = self.coordinate_names
         w = self.omega[:, None]

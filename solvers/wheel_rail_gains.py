@@ -62,11 +62,11 @@ class GeometryGainTable:
         if np.any(~np.isfinite(s)) or np.any(s < lo) or np.any(s > hi):
             bad = s[(~np.isfinite(s)) | (s < lo) | (s > hi)].ravel()[0]
             if np.isfinite(bad) and bad < lo:
-                raise OutOfTableError(f"rms excursion {bad:.4g} in is below the {self.profile}/{self.pdf} gain "
+                raise OutOfTableError(f"rms excursion {bad:.6g} in is below the {self.profile}/{self.pdf} gain "
                                       f"table, which starts at {lo:g} in: the track input is too small for the "
-                                      "tabulated describing functions (a geometry's describing functions, "
-                                      "geometry=..., tend to the linear gains at a vanishing rms; the linear "
-                                      "analysis is railgen.solvers.linear_stability)", bad, lo, hi)
+                                      "tabulated describing functions (a geometry's Gaussian describing functions "
+                                      "extend to a vanishing rms, where they are the linear gains; the linear "
+                                      "analysis itself is railgen.solvers.linear_stability)", bad, lo, hi)
             raise OutOfTableError(f"rms excursion {bad:.4g} in is outside the {self.profile}/{self.pdf} gain table "
                                   f"({lo:g} to {hi:g} in): the wheelset runs beyond the tabulated flange range "
                                   "(the equivalent system is hunting or the input is too rough)", bad, lo, hi)

@@ -139,3 +139,15 @@ def test_a_model_that_reads_a_geometry_needs_one(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err
     assert "--geometry" in err and "names none" in err
     assert main(argv + ["--geometry", "pair:RUIC519A,SUIC519A"]) == 0
+
+
+def test_kinematic_index_of_klingels_motion_and_of_a_sliding_one():
+    """Klingel's free wheelset rolls without lateral creep: y' = V psi, so a mode s with psi = s y / V has index 0;
+    a lateral motion without yaw slides (index 1); the index does not care how the energy is shared."""
+    from railgen.contract import StateRole
+    from railgen.solvers.stability import kinematic_index
+    roles = [StateRole("wheelset", "lateral", 1), StateRole("wheelset", "yaw", 1), StateRole("truck", "lateral", 1)]
+    V, s = 1200.0, complex(-0.3, 25.0)
+    assert kinematic_index([1.0, s / V, 50.0], s, roles, V) == pytest.approx(0.0, abs=1e-15)
+    assert kinematic_index([1.0, 0.0, 0.0], s, roles, V) == pytest.approx(1.0)
+    assert kinematic_index([0.0, 0.0, 1.0], s, [StateRole("truck", "lateral", 1)] * 3, V) is None
