@@ -194,15 +194,21 @@ def gravitational_definitions() -> dict:
     return _gravitational()[0]
 
 
-@lru_cache(maxsize=None)
-def _gravitational():
-    arm_left, arm_right = _leading_arms(contact_shift=False)
+def _normal_force_balance(arm_left, arm_right):
+    """The normal loads of the quasi-static problem with these contact arms (Cramer's rule), and the normal
+    forces' net lateral force (A.6.3) and yaw moment (A.6.15): ``(F_grav, M_grav, n_L, n_R)``."""
     A, _, _, _ = normal_load_problem(arm_left, arm_right)
     nL, nR = normal_loads(A)
     NL = ct.normal_force_left.subs(ct.n_L, nL)
     NR = ct.normal_force_right.subs(ct.n_R, nR)
     F_grav = -(NL[1] + NR[1])                                                  # A.6.3
     M_grav = -(arm_left.cross(NL)[2] + arm_right.cross(NR)[2])                 # A.6.15
+    return F_grav, M_grav, nL, nR
+
+
+@lru_cache(maxsize=None)
+def _gravitational():
+    F_grav, M_grav, nL, nR = _normal_force_balance(*_leading_arms(contact_shift=False))
     pF, pM, D = _split_numerator(F_grav)
     qF, qM, E = _split_numerator(M_grav)
     psi_factor = -a * SMALL_ANGLES[0]
@@ -255,13 +261,7 @@ def _gravitational_at_contact(roll_lever: str = "exact"):
     With ``roll_lever = "lateral"`` the roll balance takes the contact forces' lateral components without their
     lever r (:data:`ROLL_LEVERS`); the yaw moment is the same either way (the rolling radius is not its lever).
     """
-    arm_left, arm_right = _normal_load_arms(roll_lever)
-    A, _, _, _ = normal_load_problem(arm_left, arm_right)
-    nL, nR = normal_loads(A)
-    NL = ct.normal_force_left.subs(ct.n_L, nL)
-    NR = ct.normal_force_right.subs(ct.n_R, nR)
-    F_grav = -(NL[1] + NR[1])                                                  # A.6.3
-    M_grav = -(arm_left.cross(NL)[2] + arm_right.cross(NR)[2])                 # A.6.15
+    F_grav, M_grav, nL, nR = _normal_force_balance(*_normal_load_arms(roll_lever))
     static = tuple(n.subs({Fz_star: L_A, Mphi_star: 0}) for n in (nL, nR))     # A.4.5, A.4.6 at the contacts
     return F_grav, M_grav, static
 

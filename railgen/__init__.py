@@ -17,11 +17,16 @@ commands never pay for sympy:
   elements by :func:`gaussian_expectation`); :func:`sl_sensitivity` and :func:`critical_speed_sensitivity`
   (design sensitivities through the fixed point, :class:`SLSensitivity`), :func:`optimize` (suspension design
   with their exact gradients, :class:`DesignOptimum`, :class:`OutputConstraint`, :class:`OptimizationStatus`);
+* :func:`linear_stability` -- the eigenvalues of the nonlinear model linearized about its centred equilibrium
+  (no SL), the linear critical speed and the tracked modes (:class:`LinearStability`, :func:`linearized_modes`,
+  :func:`kinematic_index`);
 * :func:`simulate`, :func:`trace_statistics` -- the time-domain simulation (Chapter 3) and its statistics;
 * :func:`ramp_bifurcation`, :func:`hunting_speed`, :func:`judge_motion` -- the nonlinear critical speed from the
   simulation (ramping method, disturbed runs); :func:`shoot`, :func:`orbit_branch` -- periodic orbits by shooting;
 * :func:`read_profile`, :func:`contact_geometry`, :func:`geometry_table`, :func:`conicity_report` -- wheel/rail
-  contact geometry from profile curves and the EN 15302 equivalent conicity;
+  contact geometry from profile curves and the EN 15302 equivalent conicity; :class:`WheelRailTable` (a contact
+  table on its own grid, with its own columns and interpolation), :func:`read_rsgeo`, :func:`read_geometry_csv`,
+  :func:`write_geometry_csv` (tables from other codes and files, with their units);
 * :func:`in_units` -- a result's record in SI or US units, each number with its unit; :func:`track_input` -- FRA
   classes, the ERRI B176 spectra (:func:`erri_spectrum`), a PSD table (:func:`psd_table_spectrum`) or a measured
   track (:func:`measured_track`) as the track input;
@@ -80,6 +85,11 @@ _EXPORTS = {
     "least_damped_mode": "railgen.solvers.stability",
     "track_modes": "railgen.solvers.stability",
     "name_mode": "railgen.solvers.stability",
+    "kinematic_index": "railgen.solvers.stability",
+    "linear_stability": "railgen.solvers.linear_stability",
+    "LinearStability": "railgen.solvers.linear_stability",
+    "equilibrium_state": "railgen.solvers.linear_stability",
+    "linearized_modes": "railgen.solvers.linear_stability",
     # time simulation
     "simulate": "railgen.solvers.simulate",
     "Simulation": "railgen.solvers.simulate",
@@ -93,6 +103,10 @@ _EXPORTS = {
     "conicity_report": "railgen.solvers.conicity",
     "recover_geometry": "railgen.solvers.geometry_recovery",
     "load_geometry": "railgen.solvers.geometry_recovery",
+    "WheelRailTable": "railgen.geometry",
+    "read_rsgeo": "railgen.solvers.contact_tables",
+    "read_geometry_csv": "railgen.solvers.contact_tables",
+    "write_geometry_csv": "railgen.solvers.contact_tables",
     # studies, sweeps, the report
     "StudyResult": "railgen.studies",
     "speed_sweep": "railgen.studies",

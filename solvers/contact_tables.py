@@ -211,7 +211,23 @@ def read_geometry_csv(path, interpolation: str | None = None) -> WheelRailTable:
 
 
 def write_geometry_csv(table: WheelRailTable, path, header: str = "", units: str = "in") -> Path:
-    """Write a table as a railgen geometry CSV file (its own columns, mirrors written out, every row)."""
+    """Write a table as a railgen geometry CSV file (its own columns, mirrors written out, every row).
+
+    Parameters
+    ----------
+    table : railgen.geometry.WheelRailTable
+    path : str or pathlib.Path
+    header : str
+        Comment lines written first (each after a ``#``).
+    units : {"in", "mm", "m"}
+        The unit of the lateral displacement and the length columns (the ``# units:`` line that
+        :func:`read_geometry_csv` requires).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
     path = Path(path)
     if units not in CSV_UNITS:
         raise ValueError(f"units {units!r}: use {', '.join(CSV_UNITS)}")

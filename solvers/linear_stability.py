@@ -134,6 +134,15 @@ def equilibrium_state(model, geometry, speed_mph: float, *, parameters=None, tol
 def linearized_modes(model, geometry, speed_mph: float, *, parameters=None) -> dict:
     """Eigenvalues and mode shapes of the model linearized at its equilibrium at one speed.
 
+    Parameters
+    ----------
+    model : railgen.models.GeneratedModel
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail geometry (a table, or the base columns on the model's default grid).
+    speed_mph : float
+    parameters : dict, optional
+        Parameter overrides by name.
+
     Returns
     -------
     dict

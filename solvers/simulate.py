@@ -158,11 +158,18 @@ class ExcursionOutOfTable(ValueError):
     axle : int
     source : str
         The table's source.
+    diverged_at_s : float or None
+        Where the integration diverged after the excursion left the table (None if it did not): a run that leaves
+        the table within a step or two of its start is usually a step too large for the model.
+    step_s : float or None
+        The integration step.
     """
 
-    def __init__(self, excursion_in, range_in, time_s, axle, source=""):
+    def __init__(self, excursion_in, range_in, time_s, axle, source="", diverged_at_s=None, step_s=None):
         self.excursion_in, self.range_in, self.time_s, self.axle, self.source = (
             float(excursion_in), tuple(float(v) for v in range_in), float(time_s), int(axle), source)
+        self.diverged_at_s = None if diverged_at_s is None else float(diverged_at_s)
+        self.step_s = None if step_s is None else float(step_s)
         super().__init__(self.describe("in"))
 
     def describe(self, units: str = "in") -> str:
@@ -172,18 +179,22 @@ class ExcursionOutOfTable(ValueError):
         return (f"wheelset {self.axle}'s excursion reached {self.excursion_in * f:.4g} {u} at t = {self.time_s:.3f} "
                 f"s and left the geometry table {self.source} ({lo * f:.4g} to {hi * f:.4g} {u}); the run stops "
                 "there: a table covers the contact only over its own range (extend the table, or lower the speed "
-                "or the track's amplitude)")
+                "or the track's amplitude)" + (
+                    "" if self.diverged_at_s is None else
+                    f"; the integration then diverged at t = {self.diverged_at_s:.3f} s (step {self.step_s:g} s): "
+                    "if the step is too large for the model, reduce dt"))
 
 
-def _check_in_table(table, excursions, dt_saved) -> None:
+def _check_in_table(table, excursions, dt_saved, diverged_at_s=None) -> None:
     """Raise :class:`ExcursionOutOfTable` at the first sample of ``excursions`` (axles x samples) outside the
-    table's range."""
+    table's range (``diverged_at_s``: where the run blew up afterwards, if it did)."""
     lo, hi = table.range_in
     out = (excursions < lo - 1e-12) | (excursions > hi + 1e-12)
     if np.any(out):
         k = int(np.argmax(np.any(out, axis=0)))
         i = int(np.argmax(out[:, k]))
-        raise ExcursionOutOfTable(excursions[i, k], (lo, hi), k * dt_saved, i + 1, table.source)
+        raise ExcursionOutOfTable(excursions[i, k], (lo, hi), k * dt_saved, i + 1, table.source, diverged_at_s,
+                                  dt_saved)
 
 
 def _step_function(model, p, V, table, dt, flange):
@@ -489,7 +500,8 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
     blown = ~np.isfinite(X) | (np.abs(X) > 1e6)                    # 1e6 in, rad or per second: no motion of a train
     end = int(np.argmax(np.any(blown, axis=0))) if np.any(blown) else X.shape[1]
     # leaving the table comes first (a run beyond it soon blows up: the table's extrapolation is no contact)
-    _check_in_table(geometry, X[lateral, :end] - Uall[:m, ::4][:, :end], dt)
+    _check_in_table(geometry, X[lateral, :end] - Uall[:m, ::4][:, :end], dt,
+                    end * dt if end < X.shape[1] else None)
     if end < X.shape[1]:
         raise ValueError(f"the integration diverged at t = {end * dt:.3f} s (step {dt} s): reduce --dt or check the "
                          "model and geometry")
@@ -583,7 +595,7 @@ def simulate_varying_speed(model, geometry, speed_mph, duration_s: float, *, dt:
     lateral = lateral_indices(model, "wheelset")
     blown = ~np.isfinite(X) | (np.abs(X) > 1e6)
     end = int(np.argmax(np.any(blown, axis=0))) if np.any(blown) else X.shape[1]
-    _check_in_table(geometry, X[lateral, :end], dt)
+    _check_in_table(geometry, X[lateral, :end], dt, end * dt if end < X.shape[1] else None)
     if end < X.shape[1]:
         bad = end
         raise ValueError(f"the integration diverged at t = {bad * dt:.3f} s ({v_steps[min(bad, n_steps - 1)]:.2f} "

@@ -225,9 +225,9 @@ def kinematic_index(shape, eigenvalue, roles, speed_in_s: float) -> float | None
 
     A wheelset that rolls along its own heading has no lateral creepage, y' = V psi; in a mode of eigenvalue s,
     with each wheelset's lateral and yaw amplitudes y_i, psi_i, that is s y_i = V psi_i: the yaw follows the
-    lateral motion a quarter period behind, with the amplitude ratio |psi/y| = omega/V.  The index is
+    lateral motion a quarter period behind, with the amplitude ratio ``|psi/y| = omega/V``.  The index is ::
 
-        sum_i |s y_i - V psi_i|^2 / sum_i (|s y_i|^2 + |V psi_i|^2),
+        sum_i |s y_i - V psi_i|^2 / sum_i (|s y_i|^2 + |V psi_i|^2)
 
     0 for pure rolling and about 1 for a mode whose wheelsets slide (the heavily damped creep modes), whatever the
     share of the mode's energy in the wheelsets (a bogie's hunting mode has most of it in the bogie frame).

@@ -1,11 +1,11 @@
-"""The EN 15302 reference cases (Annex E/F data of ../shared/data/en15302) shared by the contact-geometry and the
+"""The EN 15302 reference cases (Annex E/F data in tests/data/en15302, with their licence and source) shared by the contact-geometry and the
 conicity tests; loaded with runpy (the tests folder is not a package)."""
 from pathlib import Path
 
 import numpy as np
 
-#: the shared data beside the repository (as CI has it): a missing folder is a failure, not a skip
-REF = Path(__file__).resolve().parents[2] / "shared" / "data" / "en15302"
+#: the reference data in the repository: a missing file is a failure naming it, not a skip
+REF = Path(__file__).resolve().parent / "data" / "en15302"
 assert (REF / "dr_ce_E1.dat").is_file() and (REF / "ben_E1.dat").is_file(), \
     f"the EN 15302 reference data are missing: expected {REF}"
 

@@ -1,5 +1,5 @@
 """Independent transcription of the printed equations of Appendix A of the seed (Arslan, MIT 1980,
-``/work/shared/seed/arslan-1980-statistical-linearization-rail.txt``, lines ~1874-2780).
+the text of the scanned thesis, its Appendix A, about lines 1874-2780 of the text file).
 
 This file is a *test reference*: it copies the equations as they are printed (OCR garbling of symbols resolved,
 nothing else), so that tests can compare the symbolic derivation of ``railgen.derivation`` against the thesis.  It

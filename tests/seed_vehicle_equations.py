@@ -1,5 +1,5 @@
 """Independent transcription of the printed locomotive equations of Appendix B of the seed (Arslan, MIT 1980,
-``/work/shared/seed/arslan-1980-statistical-linearization-rail.txt``): the statistically linearized half-carbody
+the text of the scanned thesis): the statistically linearized half-carbody
 equations B.2.1-B.2.19 (12 DOF, seed lines ~2910-3050) and full-carbody equations B.3.1-B.3.37 (23 DOF, seed
 lines ~3050-3260).
 

@@ -1,7 +1,7 @@
 """EN 15302 equivalent conicity (solvers/conicity.py) and ``railgen conicity``.
 
 References: the Annex F reference conicities and tolerance bands ``ben_E1..E9`` and the Annex E Delta r functions
-``dr_ce_E1..E9`` (Criogenox's public data, /work/shared/data/en15302); closed form of a cone.
+``dr_ce_E1..E9`` (Criogenox's public data, tests/data/en15302); closed form of a cone.
 """
 import json
 import runpy

@@ -1,7 +1,7 @@
 """Wheel/rail contact geometry from profile curves (solvers/profile_contact.py).
 
 References: the EN 15302 (2008+A1:2010) Annex E rolling-radius differences ``dr_ce_E1..E9`` (Criogenox's public
-data, /work/shared/data/en15302), computed independently of this code, and closed forms (a cone on a circular rail).
+data, tests/data/en15302), computed independently of this code, and closed forms (a cone on a circular rail).
 """
 import runpy
 import time
