@@ -435,7 +435,7 @@ def in_units(record: dict, model, system: str = "us", units: dict | None = None)
         raise ValueError(f"unknown unit system {system!r}; use one of {', '.join(UNIT_SYSTEMS)}")
     units = record_units(record, model) if units is None else units
     if system == "us":
-        return {**record, "units_system": "us", "units": units}
+        return {**record, "units_system": "us", **_face_units(units)}
     factors = {path: _factor(u, si_unit(u)) for path, u in units.items()}
 
     def convert(obj, keys: list):
@@ -457,7 +457,19 @@ def in_units(record: dict, model, system: str = "us", units: dict | None = None)
         return obj * f if f is not None and _number(obj) else obj
     out = convert({k: v for k, v in record.items() if k != "units"}, [])
     renamed = {rename_path(path, system): si_unit(u) for path, u in units.items()}
-    return {**out, "units_system": "si", "units": renamed}
+    return {**out, "units_system": "si", **_face_units(renamed)}
+
+
+#: what a record's ``g`` is, said once in every record that uses it (``unit_definitions``)
+G_DEFINITION = f"{G_IN_S2} in/s**2 (the thesis's acceleration of gravity, Appendix C listing; 9.81456 m/s**2)"
+
+
+def _face_units(units: dict) -> dict:
+    """The units map as a record shows it: the thesis's g written ``g`` (pint's ``g_thesis`` inside, as ``g`` is
+    pint's gram), with its definition in ``unit_definitions`` when the record uses it."""
+    shown = {path: re.sub(r"\bg_thesis\b", "g", u) for path, u in units.items()}
+    used = any(re.search(r"\bg_thesis\b", u) for u in units.values())
+    return {"units": shown, **({"unit_definitions": {"g": G_DEFINITION}} if used else {})}
 
 
 def _number(v) -> bool:

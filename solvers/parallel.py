@@ -8,7 +8,10 @@ inputs alone, with its own seed).
 
 * ``workers=1``: in this process, one case after another;
 * ``workers=N`` or ``None`` (as many as the machine has cores, the default of the studies): a pool of local
-  processes, started once and reused by later sweeps of the same session;
+  processes, started once and reused by later sweeps of the same session.  The workers end with their parent: a
+  sweep stopped by an exception, SIGINT or SIGTERM (the console script turns SIGTERM into an exit) terminates them,
+  and on Linux each worker also asks the kernel to end it when its parent dies (``PR_SET_PDEATHSIG``), so that not
+  even a killed parent leaves them behind;
 * ``scheduler="tcp://host:port"`` (or a ``distributed.Client`` / ``LocalCluster``): a Dask distributed cluster.
 
 Progress is shown with tqdm on a terminal (stderr) and stays quiet otherwise or when ``progress=False``.
@@ -38,6 +41,20 @@ def cached_model(folder: str):
     return load_model(folder)
 
 
+def _end_with_parent(parent: int) -> None:
+    """Worker initializer: on Linux, have the kernel send SIGTERM to this worker when its parent ends (and end now
+    if the parent is already gone); elsewhere the parent's own shutdown is the only guard."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)     # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:
+        os._exit(0)
+
+
 def _local_pool(workers: int) -> ProcessPoolExecutor:
     pool = _POOL.get(workers)
     if pool is None:
@@ -45,16 +62,37 @@ def _local_pool(workers: int) -> ProcessPoolExecutor:
         # fork where there is one (no re-import of the caller's script, so scripts need no __main__ guard); the
         # workers only read what they inherit and load their models themselves
         method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
+                                   initializer=_end_with_parent, initargs=(os.getpid(),))
         _POOL[workers] = pool
     return pool
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: pending cases cancelled, running workers terminated (not left to finish their case)."""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in workers:
+        proc.join(timeout=5)
+        if proc.is_alive():
+            proc.kill()
 
 
 @atexit.register
 def _shutdown_pools():
     for pool in _POOL.values():
-        pool.shutdown(wait=False, cancel_futures=True)
+        _terminate(pool)
     _POOL.clear()
+
+
+def _drop_pool(pool: ProcessPoolExecutor) -> None:
+    for key, value in list(_POOL.items()):
+        if value is pool:
+            del _POOL[key]
+    _terminate(pool)
 
 
 def _progress(total: int, progress, desc: str):
@@ -130,11 +168,15 @@ def run_cases(task, cases, *, workers: int | None = 1, scheduler=None, progress=
                 bar.update()
             return out
         pool = _local_pool(n)
-        futures = {pool.submit(task, c): k for k, c in enumerate(cases)}
-        out = [None] * len(cases)
-        for fut in as_completed(futures):
-            out[futures[fut]] = fut.result()
-            bar.update()
+        try:
+            futures = {pool.submit(task, c): k for k, c in enumerate(cases)}
+            out = [None] * len(cases)
+            for fut in as_completed(futures):
+                out[futures[fut]] = fut.result()
+                bar.update()
+        except BaseException:
+            _drop_pool(pool)                   # a stopped or failed sweep ends its workers, not only its cases
+            raise
         return out
     finally:
         bar.close()

@@ -6,8 +6,9 @@ from point to point by their shapes (:func:`railgen.solvers.stability.track_mode
 (kinematic/hunting mode of each truck, carbody lateral, ...), so a curve of one mode never jumps to another.
 
 The critical speed is the first loss of stability along the path a slowly accelerating vehicle takes: the branch
-where it reaches each speed for the first time.  Either a tracked mode's real part crosses zero there (located by
-root finding on the branch, not read off the grid), or the stable branch ends in a fold and the solution jumps to a
+where it reaches each speed for the first time.  Either the rightmost eigenvalue's real part crosses zero there
+(located by root finding on the branch, not read off the grid, whatever the tracked modes' order does in between;
+the crossing mode named from the tracked modes), or the stable branch ends in a fold and the solution jumps to a
 branch that is unstable (the critical speed is then the fold's, reported with the jump and the speed down to which
 the jumped-to branch persists: the hysteresis).
 """
@@ -334,9 +335,8 @@ def _critical(br, pts, lam, order, labels, xtol_mph):
         if b.speed_mph > max(a.speed_mph, record) or (a.speed_mph >= record and b.speed_mph > a.speed_mph):
             # on the path from a (or, past the jump of a stable fold, from where the branch comes back up through
             # the fastest speed reached so far): every tracked mode's real part from a to b
-            ups = [i for i in range(lam.shape[1]) if lam[k, i].real < 0 <= lam[k + 1, i].real]
-            if ups and a.stable:
-                c = _crossing(br, k, ups, lam, order, labels, folds_before, xtol_mph)
+            if a.stable and not b.stable:
+                c = _crossing(br, k, lam, order, labels, folds_before, xtol_mph)
                 if c["speed_mph"] >= record - xtol_mph:
                     return c
         if b.kind == "fold" and a.speed_mph >= record and a.tangent_speed > 0:
@@ -376,13 +376,20 @@ def _landing(br, pts, kf, v_fold, order, labels):
             w = (v_fold - a.speed_mph) / (b.speed_mph - a.speed_mph)
             x = (1 - w) * np.log(a.sigma) + w * np.log(b.sigma)
             fp = fol.solve_at(v_fold, np.exp(x))
-            if not fp.converged:
-                return None
-            sl = fol.at(v_fold)
-            m = sl.equivalent_modes(sl.gains(fp.sigma))
-            lam = m["eigenvalues"]
+            if fp.converged:
+                sl = fol.at(v_fold)
+                m = sl.equivalent_modes(sl.gains(fp.sigma))
+                lam, shapes = m["eigenvalues"], m["shapes"]
+            else:
+                # Newton from the interpolated guess lost the branch: the point at the fold's speed along the branch
+                # itself (the corrector of the continuation between the two points, by root finding on its speed)
+                ds = b.arclength - a.arclength
+                s_star = brentq(lambda t: br.point_between(j, t).speed_mph - v_fold if 0 < t < ds else
+                                (a.speed_mph if t <= 0 else b.speed_mph) - v_fold, 0.0, ds, xtol=ds * 1e-6)
+                q = br.point_between(j, s_star) if 0 < s_star < ds else b
+                lam, shapes = q.eigenvalues, q.shapes
             top = int(np.argmax(lam.real))
-            macs = [mac(m["shapes"][:, top], a.shapes[:, i]) - abs(lam[top] - a.eigenvalues[i]) /
+            macs = [mac(shapes[:, top], a.shapes[:, i]) - abs(lam[top] - a.eigenvalues[i]) /
                     (abs(lam[top]) + abs(a.eigenvalues[i]) + 1e-12) for i in range(a.shapes.shape[1])]
             tracked = int(np.flatnonzero(order[j] == int(np.argmax(macs)))[0])
             return {"index": j + 1, "speed_mph": float(v_fold), "stable": bool(lam.real.max() < 0),
@@ -392,35 +399,28 @@ def _landing(br, pts, kf, v_fold, order, labels):
     return None
 
 
-def _crossing(br, k, ups, lam, order, labels, folds_before, xtol_mph):
-    """Root of the crossing mode's real part between branch points k and k+1 (Brent on the arclength)."""
+def _crossing(br, k, lam, order, labels, folds_before, xtol_mph):
+    """The first loss of stability between branch points k (stable) and k+1: the root of the rightmost
+    eigenvalue's real part along the arclength (Brent), whatever the tracked modes' labels do there (a continuous
+    function, where a tracked mode's real part can jump if two modes swap order in between); the mode named as
+    the tracked mode of point k+1 nearest the crossing eigenvalue in shape and value."""
     a, b = br.points[k], br.points[k + 1]
     ds = b.arclength - a.arclength
-    best = None
-    for i in ups:
-        ref = a.shapes[:, order[k, i]]
-        ref_lam = lam[k, i]
 
-        def real_part(s, ref=ref, ref_lam=ref_lam):
-            if s <= 0:
-                return float(ref_lam.real)
-            if s >= ds:
-                return float(lam[k + 1, i].real)
-            q = br.point_between(k, s)
-            score = [mac(ref, q.shapes[:, j]) - abs(q.eigenvalues[j] - ref_lam) / (abs(ref_lam) + 1e-9)
-                     for j in range(q.shapes.shape[1])]
-            return float(q.eigenvalues[int(np.argmax(score))].real)
+    def rightmost(t):
+        q = a if t <= 0 else b if t >= ds else br.point_between(k, t)
+        return float(np.max(q.eigenvalues.real))
 
-        # the speed runs monotonically from a to b, so an arclength tolerance from the speed's
-        xtol = xtol_mph / max((b.speed_mph - a.speed_mph) / ds, 1e-12)
-        s_star = brentq(real_part, 0.0, ds, xtol=min(xtol, ds * 1e-3))
-        q = br.point_between(k, s_star) if 0 < s_star < ds else (a if s_star <= 0 else b)
-        if best is None or q.speed_mph < best[0].speed_mph:
-            best = (q, i)
-    q, i = best
-    j = int(np.argmin(np.abs(q.eigenvalues - complex(0.0, abs(lam[k, i].imag)))))
+    # the speed runs monotonically from a to b, so an arclength tolerance from the speed's
+    xtol = xtol_mph / max(abs(b.speed_mph - a.speed_mph) / ds, 1e-12)
+    s_star = brentq(rightmost, 0.0, ds, xtol=min(xtol, ds * 1e-3))
+    q = br.point_between(k, s_star) if 0 < s_star < ds else (a if s_star <= 0 else b)
+    top = int(np.argmax(q.eigenvalues.real))
+    lam_top = complex(q.eigenvalues[top])
+    score = [mac(q.shapes[:, top], a.shapes[:, order[k, i]]) - abs(lam[k, i] - lam_top) /
+             (abs(lam_top) + 1e-9) for i in range(lam.shape[1])]
+    i = int(np.argmax(score))
     return {"speed_mph": float(q.speed_mph), "kind": "crossing", "mode": labels[i],
-            "frequency_hz": float(abs(q.eigenvalues[j].imag) / (2 * np.pi)), "folds_before_mph": folds_before,
+            "frequency_hz": float(abs(lam_top.imag) / (2 * np.pi)), "folds_before_mph": folds_before,
             "jump_to": None, "hysteresis_mph": None,
             "damping_ratio_before": float(-lam[k, i].real / abs(lam[k, i]))}
-

@@ -241,9 +241,13 @@ def _dry_description_toml() -> str:
     [wheelset]; mu stays the SDP40's 0.2 (mu_0)."""
     text = resources.files("railgen").joinpath("data/sdp40.toml").read_text()
     text = text.replace('name = "sdp40"', 'name = "sdp40_dry"', 1)
-    text = text.replace("[parameters]\n", '[parameters]\nkA = 1.0\nkS = 0.4\nA_fall = 0.4\nB_fall = "0.6 s/m"\n', 1)
-    text = text.replace('friction = "mu"\n', 'friction = "mu"\npolach_k_A = "kA"\npolach_k_S = "kS"\n'
-                        'polach_A = "A_fall"\npolach_B = "B_fall"\n', 1)
+    import re
+    text, n1 = re.subn(r"^\[parameters\]\n", '[parameters]\nkA = 1.0\nkS = 0.4\nA_fall = 0.4\nB_fall = "0.6 s/m"\n',
+                       text, count=1, flags=re.M)
+    # after the friction line, whatever its comment says
+    text, n2 = re.subn(r'^(friction = "mu".*)$', '\\1\npolach_k_A = "kA"\npolach_k_S = "kS"\npolach_A = "A_fall"\n'
+                       'polach_B = "B_fall"', text, count=1, flags=re.M)
+    assert n1 == 1 and n2 == 1, "the SDP40 description changed: the Polach entries were not written"
     return text
 
 
@@ -283,3 +287,89 @@ def test_generated_polach_model(polach_model):
                    seed=1)
     assert np.all(np.isfinite(sim.states)) and sim.states.shape[0] > 10
     assert 0 < np.abs(sim.z["excursion_1"]).max() < 1.0
+
+
+def _flat_table(m):
+    """A linear-profile table with zero contact angle at the centre (delta0 = 0) and no geometric roll (phi = 0),
+    so that the centred wheelset's creepages are the plain ones, xi_y = ydot / V (no roll-rate term r phi')."""
+    from railgen.solvers.simulate import linear_geometry_table
+    table = np.array(linear_geometry_table(m, 0.1, 2.5, 0.04, delta0=0.0), dtype=float)
+    table[:, 4] = 0.0                                         # columns r_L, r_R, delta_L, delta_R, phi
+    return table
+
+
+def _wheelset_force(m, params, ydot, psidot, table):
+    """Y of the rails on the leading wheelset, centred (y = psi = 0) with lateral velocity ydot and yaw rate psidot,
+    everything else at rest."""
+    x = np.zeros(len(m.states))
+    x[m.states.index("y_w1_dot")], x[m.states.index("psi_w1_dot")] = ydot, psidot
+    u = np.zeros(len(m.manifest["inputs"]))
+    Y = np.array(m.function("wheel_rail_forces")(x, u, params, 40 * MPH, table)).ravel()
+    assert np.all(Y[1:] == 0.0)                # the other wheelsets roll without creep
+    return Y[0]
+
+
+def _polach_Y(m, params, ydot, psidot):
+    """Y from Polach's closed form above, written out per wheel: centred wheelset, zero contact angle (a geometry
+    with delta0 = 0), so both wheels carry N = L_A / 2 and have the creepages xi_x = -+ a psidot / V,
+    xi_y = ydot / V, xi_sp = psidot / V; the friction falls with the slip velocity w = V |(xi_x, xi_y)|."""
+    p = dict(zip(m.parameter_names, params))
+    V = 40 * MPH
+    xi_x, xi_y, xi_sp = p["a"] * psidot / V, ydot / V, psidot / V
+    f11, f12, f33, N = p["f11"], p["f12"], p["f33"], p["LA"] / 2
+    Y = 0.0
+    for sx in (1.0, -1.0):                    # left wheel, right wheel
+        fx, fy = -f33 * sx * xi_x, -f11 * xi_y - f12 * xi_sp
+        f_lin = np.hypot(fx, fy)
+        w = V * np.hypot(xi_x, xi_y)
+        mu = p["mu"] * ((1 - p["A_fall"]) * np.exp(-p["B_fall"] * w) + p["A_fall"])
+        eps = np.pi * f_lin / (4 * mu * N)
+        F = 2 * N * mu / np.pi * (p["kA"] * eps / (1 + (p["kA"] * eps)**2) + np.arctan(p["kS"] * eps))
+        Y += F * fy / f_lin
+    return Y
+
+
+def test_generated_polach_forces_are_the_law(polach_model):
+    """The generated model's wheel/rail force at random creepages is Polach's law of the papers (closed form
+    above, per wheel), with the description's k_A = 1, k_S = 0.4 and falling friction and with other values;
+    as mu grows it is linear Kalker's, -2 (f11 xi_y + f12 xi_sp)."""
+    m = polach_model
+    table = _flat_table(m)
+    rng = np.random.default_rng(11)
+    cases = [m.parameters(), m.parameters(kA=0.3, kS=0.1), m.parameters(kA=1.0, kS=1.0, A_fall=1.0),
+             m.parameters(kA=0.5, kS=0.9, A_fall=0.2, B_fall=2.0 * S_PER_M)]
+    checked = 0
+    for params in cases:
+        for _ in range(6):
+            ydot, psidot = rng.normal(0, 0.5) * 10**rng.uniform(-3, 0), rng.normal(0, 0.02) * 10**rng.uniform(-3, 0)
+            got = _wheelset_force(m, params, ydot, psidot, table)
+            # to 1e-7: the generated law smooths |xi| as sqrt(|xi|^2 + s0^2) - s0, s0 = 1e-8 (README, creep laws)
+            assert got == pytest.approx(_polach_Y(m, params, ydot, psidot), rel=1e-7), (ydot, psidot)
+            checked += 1
+    assert checked == 24
+    p = dict(zip(m.parameter_names, m.parameters()))
+    big = m.parameters(mu=1e9, kA=1.0, kS=1.0)
+    for ydot, psidot in ((0.3, 0.0), (-0.05, 0.01), (0.0, -0.004)):
+        linear = -2 * (p["f11"] * ydot + p["f12"] * psidot) / (40 * MPH)
+        assert _wheelset_force(m, big, ydot, psidot, table) == pytest.approx(linear, rel=1e-9)
+
+
+def test_generated_polach_rest_jacobian_is_kalkers_times_the_mean_reduction(polach_model):
+    """At rest every creep force's slope is (k_A + k_S)/2 times Kalker's: the rhs Jacobian is J0 + s C with
+    s = (k_A + k_S)/2, so J(1, 1) - J(1, 0.4) = 0.3 C and J(1, 1) - J(0.3, 0.1) = 0.8 C; and the wheelset's
+    lateral force slope dY/dydot = -2 s f11 / V."""
+    m = polach_model
+    table = _flat_table(m)
+    x, u = np.zeros(len(m.states)), np.zeros(len(m.manifest["inputs"]))
+    J = {}
+    for kA, kS in ((1.0, 1.0), (1.0, 0.4), (0.3, 0.1)):
+        J[kA, kS] = np.array(m.rhs_jacobian()(x, u, m.parameters(kA=kA, kS=kS), 40 * MPH, table)[0])
+    C = J[1.0, 1.0] - J[1.0, 0.4]
+    assert np.abs(C).max() > 0
+    np.testing.assert_allclose(0.8 * C, 0.3 * (J[1.0, 1.0] - J[0.3, 0.1]), rtol=1e-9, atol=1e-9 * np.abs(C).max())
+    p = dict(zip(m.parameter_names, m.parameters()))
+    h = 1e-7
+    for kA, kS in ((1.0, 0.4), (0.3, 0.1)):
+        params = m.parameters(kA=kA, kS=kS)
+        slope = (_wheelset_force(m, params, h, 0.0, table) - _wheelset_force(m, params, -h, 0.0, table)) / (2 * h)
+        assert slope == pytest.approx(-2 * (kA + kS) / 2 * p["f11"] / (40 * MPH), rel=1e-6)

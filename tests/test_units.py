@@ -91,6 +91,17 @@ def _si_key(key: str) -> str:
     return key
 
 
+def _pint_unit(record: dict, unit: str) -> str:
+    """A record's unit label for pint: the record writes the thesis's g as ``g`` (pint's gram) and says once, in
+    ``unit_definitions``, that it is 386.4 in/s^2; that definition is checked here and ``g`` read as the test's own
+    ``g_thesis``."""
+    import re
+    if re.search(r"\bg\b", unit):
+        assert record["unit_definitions"]["g"].startswith("386.4 in/s**2"), record.get("unit_definitions")
+        return re.sub(r"\bg\b", "g_thesis", unit)
+    return unit
+
+
 def _check_converted(us: dict, si: dict, dimensionless: tuple) -> int:
     """Every number of the ``si`` record is its ``us`` counterpart converted by pint from the unit the ``us``
     record gives it to the unit the ``si`` record gives it; a number without a unit is one of ``dimensionless``
@@ -106,7 +117,7 @@ def _check_converted(us: dict, si: dict, dimensionless: tuple) -> int:
             if not path.startswith("least_damped.mode_shape."):
                 assert got == value, path
             continue
-        f = ureg.Quantity(1.0, us["units"][path]).to(si["units"][si_path]).magnitude
+        f = ureg.Quantity(1.0, _pint_unit(us, us["units"][path])).to(_pint_unit(si, si["units"][si_path])).magnitude
         expect = np.asarray(value, dtype=float) * f
         assert np.asarray(got, dtype=float) == pytest.approx(expect, rel=1e-12, abs=0), path
         converted += 1

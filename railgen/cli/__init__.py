@@ -140,13 +140,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``railgen`` console script."""
+    import signal
+    import threading
     import warnings
     # a deprecated spelling is reported as one plain line, not with the file and line of argparse
     plain, warnings.formatwarning = warnings.formatwarning, lambda message, *rest, **kw: f"warning: {message}\n"
+    # SIGTERM (timeout, a batch scheduler) stops the command as an exit does, so that a study's worker processes
+    # are ended with it (railgen.solvers.parallel) rather than left behind
+    handler = None
+    if threading.current_thread() is threading.main_thread():
+        handler = signal.signal(signal.SIGTERM, _exit_on_sigterm)
     try:
         return _run(argv)
     finally:
         warnings.formatwarning = plain
+        if handler is not None:
+            signal.signal(signal.SIGTERM, handler)
+
+
+def _exit_on_sigterm(signum, frame):
+    raise SystemExit(128 + signum)
 
 
 def _actions(parser, args) -> list:

@@ -203,7 +203,7 @@ def track_of(args):
 def add_units_option(p) -> None:
     """``--units si|us``: the system of every printed and JSON number (default: the description's own)."""
     p.add_argument("--units", choices=("si", "us"), help="the units of what is printed and of the JSON: si (m, N, "
-                   "rad, km/h, m/s^2) or us (in, lbf, rad, mph, g); default: the vehicle description's own (us for "
+                   "rad, km/h, m/s^2) or us (in, lbf, rad, mph, g = 386.4 in/s^2 as in the thesis); default: the vehicle description's own (us for "
                    "the SDP40, si for the coach)")
 
 
