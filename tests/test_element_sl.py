@@ -106,15 +106,44 @@ def res_unknowns(sl, res):
     return sl.unknowns(C)
 
 
+# Every level's rms at 40 mph against the thesis level's (tables route, the same Heumann geometry), measured for
+# issue 22 as level / thesis - 1, largest |difference| per group of nonlinearity inputs:
+#
+#   level          excursions and lateral strokes        yaw strokes and bolster yaw rate
+#   general        0.11 % (excursion_1)                  0.23 % (yaw_stroke_1)
+#   linear_creep   0.12 % (excursion_3)                  0.23 % (yaw_stroke_1)
+#   small_angle    2.77 % (excursion_1)                  6.46 % (yaw_stroke_1)
+#
+# The general and linear_creep levels differ from the thesis level by their wheel/rail terms only (on the tread, a
+# few tenths of a per cent; the element and tables routes themselves agree to 0.03 %,
+# test_thesis_level_elements_equal_tables_route); the small_angle level's small-contact-angle assumptions
+# (docs/levels.md) show most in the leading wheelset (its excursion +2.8 %, its yaw stroke +6.5 %).  Tolerance:
+# about twice the largest measured difference of the level and group, rounded up, with a floor of 0.5 % (the
+# element/tables routes' tolerance): 0.5 % (0.23 %), 6 % (2.77 %), 13 % (6.46 %).
+LEVEL_TOLERANCE = {"general": {"lateral": 0.005, "yaw": 0.005},
+                   "linear_creep": {"lateral": 0.005, "yaw": 0.005},
+                   "small_angle": {"lateral": 0.06, "yaw": 0.13}}
+
+
 @pytest.mark.parametrize("level", ["general", "linear_creep", "small_angle"])
 def test_every_level_converges(level, tmp_path_factory):
     """SL converges at the levels whose wheel/rail terms are products of even and odd functions and the motion,
-    and stays near the thesis level at 40 mph (the levels differ little on a tread contact)."""
+    and stays near the thesis level at 40 mph (the levels differ little on a tread contact): every rms (all
+    nonlinearity inputs) within the level's tolerance (LEVEL_TOLERANCE, from the measured differences)."""
     m = _model(default_description(), level, tmp_path_factory)
     res = statlin(m, speed_mph=40.0)
     assert res.status == "stable" and res.inputs["route"] == "elements"
     ref = statlin(THESIS, speed_mph=40.0, geometry=HEUMANN)
     assert res.rms["excursion_1"] == pytest.approx(ref.rms["excursion_1"], rel=0.1)
+    assert set(m.nonlinearity_inputs) == set(THESIS.nonlinearity_inputs)      # the same inputs to compare
+    tol = LEVEL_TOLERANCE[level]
+    off = {}
+    for k in THESIS.nonlinearity_inputs:
+        group = "lateral" if k.startswith(("excursion_", "lateral_stroke_")) else "yaw"
+        if abs(res.rms[k] / ref.rms[k] - 1) >= tol[group]:
+            off[k] = f"{100 * (res.rms[k] / ref.rms[k] - 1):+.3f} % (tolerance {100 * tol[group]:g} %)"
+    assert not off, off
+    assert res.rms["excursion_1"] == pytest.approx(ref.rms["excursion_1"], rel=tol["lateral"])   # the 10 % tightened
 
 
 def test_two_input_element_closed_form():

@@ -23,7 +23,16 @@ def test_three_clearances_at_a_fixed_total_from_two_starts_and_a_grid():
     74.26 mph, from the other (0.05, 0.40, 0.113) in at 74.63 mph.  Each optimum's critical speed is the one the
     stability sweep locates there (the polish stays on the sweep's crossing), and a grid of spacing 0.07 in over
     the same bounds and total, each point's critical speed located by the sweep, has no point above the better
-    optimum and its best point within one spacing of it."""
+    optimum and its best point within one spacing of it.
+
+    Both optima are checked: each is a corner of the feasible set (delta_y_2 at its upper bound, the leading or the
+    trailing clearance at its lower bound, the other the rest of the total), the two are mirror images (the
+    clearances of axles 1 and 3 swapped, and so the active bounds) to 1e-6 in (SLSQP's and the active constraints'
+    tolerance; measured 1e-14 in), and each is a local optimum: a step of 0.01 in along either edge of the feasible
+    set from the corner (the two directions that span every feasible direction there, keeping the total), its
+    critical speed located by the sweep, does not raise the critical speed by more than 1e-3 mph (the sweep's
+    agreement with the optimizer's objective, asserted above).  Measured: the steps lower it by 0.037 and 0.316 mph
+    (nominal start's optimum), 0.120 and 0.558 mph (the other)."""
     runs = [optimize(MODEL, CLEARANCES, BOUNDS, speeds_mph=SPEEDS, fixed_sum=True, start=start)
             for start in (None, [0.12, 0.25, TOTAL - 0.37])]
     for r in runs:
@@ -35,6 +44,24 @@ def test_three_clearances_at_a_fixed_total_from_two_starts_and_a_grid():
         assert at.critical_speed_mph == pytest.approx(r.objective, abs=1e-3)
     a = max(runs, key=lambda r: r.objective)
     assert a.optimum["delta_y_2"] == pytest.approx(0.40, abs=1e-6)
+    # the second optimum: the two are mirror images, leading and trailing clearances swapped
+    nominal, other = runs
+    mirrored = {"delta_y_1": "delta_y_3", "delta_y_2": "delta_y_2", "delta_y_3": "delta_y_1"}
+    for p, q in mirrored.items():
+        assert nominal.optimum[p] == pytest.approx(other.optimum[q], abs=1e-6), (p, nominal.optimum, other.optimum)
+    assert nominal.optimum["delta_y_3"] == pytest.approx(BOUNDS[2][0], abs=1e-6)
+    assert nominal.optimum["delta_y_2"] == pytest.approx(BOUNDS[1][1], abs=1e-6)
+    bounds_of = lambda r: sorted(c.replace("delta_y_", "") for c in r.active_constraints if "bound" in c)  # noqa: E731
+    assert bounds_of(nominal) == ["2 upper bound", "3 lower bound"], nominal.active_constraints
+    assert bounds_of(other) == ["1 lower bound", "2 upper bound"], other.active_constraints
+    # each is a local optimum: the two edges of the feasible set from its corner, 0.01 in, at the same total
+    for r, edges in ((nominal, ([-1.0, 0.0, 1.0], [1.0, -1.0, 0.0])), (other, ([1.0, 0.0, -1.0], [0.0, -1.0, 1.0]))):
+        x = np.array([r.optimum[p] for p in CLEARANCES])
+        for edge in edges:
+            y = x + 0.01 * np.array(edge)
+            assert all(lo <= v <= hi for v, (lo, hi) in zip(y, BOUNDS)) and y.sum() == pytest.approx(TOTAL)
+            v = stability_sweep(MODEL, SPEEDS, parameters=dict(zip(CLEARANCES, y))).critical_speed_mph
+            assert v is not None and v <= r.objective + 1e-3, (dict(zip(CLEARANCES, y)), v, r.objective)
     grid = np.round(np.arange(0.05, 0.4001, 0.07), 10)
     best = (-np.inf, None)
     for d1 in grid:

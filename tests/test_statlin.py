@@ -18,6 +18,35 @@ MODEL = load_model("sdp40_half_thesis")
 # Tables 5.1, 5.2 of the seed, Gaussian SL row (visible numbers): excursions #1-3, lateral primary strokes #1-3
 TABLE_5_1 = [0.12492, 0.09809, 0.05579, 0.16602, 0.18006, 0.22215]
 TABLE_5_2 = [0.14887, 0.12900, 0.094359, 0.22224, 0.21657, 0.27831]
+# Error budget of railgen against these two rows (Heumann, Gaussian, class 6, the thesis's grid: 0.4-10 Hz, 50 points
+# equally spaced in log f, the trapezoidal rule), measured for issue 22 with the thesis level's generated model:
+#
+#   railgen / thesis - 1, per entry (excursion_1..3, lateral_stroke_1..3):
+#     40 mph: +1.21 %, -1.34 %, +0.64 %, +1.35 %, +3.25 %, +3.61 %     (the three schemes agree to 2e-5)
+#     60 mph: -4.23 %, -4.08 %, -7.70 %, -9.03 %, -6.18 %, -5.72 %     (every one below the thesis)
+#
+#   what the inputs we have (read from a scanned thesis) are worth, as the change of those ratios:
+#   * rounding of the Appendix D tables (railgen/data/appendix_d_gain_tables.csv, 5 significant figures): every cell
+#     moved at random by up to half its last digit, four draws: < 0.01 % at both speeds;
+#   * the one repaired Heumann/Gaussian cell the solution reads (k_delta2 at 0.14 in, set to its neighbours'
+#     midpoint 11.884; the scan's out-of-sequence 11.384 instead): 0 at 40 mph, up to 0.8 % (excursion_1) at 60 mph;
+#   * the thesis's coarse grid (50 points over 0.4-10 Hz, a step of 6.8 % in frequency): the thesis's own model
+#     differs slightly from ours (scanned parameters and tables), so its resonances sit elsewhere against the same
+#     50 points. Shifting the grid by half a step moves the ratios by at most 0.4 % at 40 mph but by up to 4.7 %
+#     (excursion_3) at 60 mph, where the kinematic mode is lightly damped and its peak is narrow against the
+#     grid's step; the dense grid (0.05-40 Hz) moves them by up to 0.46 % at 40 mph and 2.4 % at 60 mph;
+#   * the listing stops after a fixed 7 (40 mph) and 8 (60 mph) iterations of its scheme (Sections 5.2.1, 5.2.2);
+#     railgen's implementation of that scheme, from railgen's start, has not converged at 60 mph after 300
+#     (docs/stability.md), so Table 5.2 may not be a converged fixed point: not quantified (the thesis's start is
+#     not known).
+#
+# Hence 40 mph: |error| < 5 % (the largest, 3.6 %, plus the grid's 0.46 % and a margin of 1 %); 60 mph: railgen is
+# 4-9 % below the thesis in every entry, a bias of known sign that the grid's sampling of the narrow peak explains in
+# size but not in sign; asserted as a band [-10 %, -3 %] (the measured -9.03 % to -4.08 %, widened by about 1 % each
+# way, the repaired cell's 0.8 % plus the rounding), so that a drift of railgen in either direction fails, while the
+# old |error| < 12 % is kept.
+TABLE_5_1_TOLERANCE = 0.05
+TABLE_5_2_BAND = (-0.10, -0.03)
 NAMES = ["excursion_1", "excursion_2", "excursion_3", "lateral_stroke_1", "lateral_stroke_2", "lateral_stroke_3"]
 
 
@@ -108,16 +137,20 @@ def test_table_5_1_at_40_mph(scheme):
                   scheme=scheme, max_iterations=100)
     assert res.converged and res.stable and res.status == "stable"
     got = np.array([res.rms[k] for k in NAMES])
-    assert np.all(np.abs(got / TABLE_5_1 - 1) < 0.05), got
+    assert np.all(np.abs(got / TABLE_5_1 - 1) < TABLE_5_1_TOLERANCE), got / TABLE_5_1 - 1     # the budget above
     if scheme != "thesis":           # the listing's scheme is slower from railgen's start (docs/stability.md)
         assert res.iterations <= 15
 
 
 def test_table_5_2_at_60_mph():
+    """Every entry of Table 5.2 computed below the thesis's, by 3-10 % (the error budget above TABLE_5_1)."""
     res = statlin(MODEL, profile="heumann", pdf="gaussian", speed_mph=60, track_class=6, grid="thesis")
     assert res.converged and res.stable
     got = np.array([res.rms[k] for k in NAMES])
     assert np.all(np.abs(got / TABLE_5_2 - 1) < 0.12), got
+    err = got / TABLE_5_2 - 1
+    low, high = TABLE_5_2_BAND
+    assert np.all((err > low) & (err < high)), {k: f"{100 * e:+.2f} %" for k, e in zip(NAMES, err)}
 
 
 def test_past_the_critical_speed_the_cli_reports_the_unstable_fixed_point(capsys):
