@@ -18,7 +18,7 @@ import numpy as np
 from .contract import StateRole, cache_dir, description_hash, models_cache_dir
 
 __all__ = ["ModelError", "StaleModelError", "GeneratedModel", "ModelOnGeometry", "generated_dir", "list_models", "load_model",
-           "compile_function", "model_search_path", "builtin_description_raw",
+           "compile_function", "NumpyFunction", "evaluate_along", "model_search_path", "builtin_description_raw",
            "derivation_sources_hash", "model_key", "BUILTIN_VEHICLES", "default_model_name", "creep_law_suffix"]
 
 #: the built-in vehicles: name -> their description in the package data
@@ -134,6 +134,10 @@ class GeneratedModel:
                                  f"(it has {', '.join(self.manifest['functions'])})")
             self._functions[name] = _casadi().Function.load(str(self.folder / entry["file"]))
         return self._functions[name]
+
+    def evaluate_along(self, name: str, mapped_inputs, shared_inputs, chunk: int = 512) -> np.ndarray:
+        """Function ``name`` (:meth:`function`) at many points, by :func:`evaluate_along`."""
+        return evaluate_along(self._functions, self.function(name), mapped_inputs, shared_inputs, chunk)
 
     @property
     def reads_geometry(self) -> bool:
@@ -442,6 +446,11 @@ class ModelOnGeometry:
         return ca.Function(name, [X, U, P, V], [f(X, U, P, V, g)], ["x", "u", "p", "V"],
                            [f.name_out(0)]).expand()
 
+    def evaluate_along(self, name: str, mapped_inputs, shared_inputs, chunk: int = 512) -> np.ndarray:
+        """``rhs`` or ``wheel_rail_forces`` on this table at many points, by :func:`evaluate_along`."""
+        return evaluate_along(self.__dict__.setdefault("_along", {}), getattr(self, name), mapped_inputs,
+                              shared_inputs, chunk)
+
     def rhs_jacobian(self):
         """``rhs_jac(x, u, p, V) -> (A, B)``: d xdot/dx and d xdot/du by CasADi AD of :attr:`rhs`."""
         if self._jac is None:
@@ -495,6 +504,92 @@ def compile_function(f, key: str):
         except (subprocess.CalledProcessError, OSError):
             return f
     return ca.external(f.name(), str(lib))
+
+
+def evaluate_along(cache: dict, f, mapped_inputs, shared_inputs, chunk: int = 512) -> np.ndarray:
+    """A CasADi Function at many points: ``mapped_inputs`` (arrays of the inputs' rows by N columns, the Function's
+    first inputs) and ``shared_inputs`` (the rest, the same at every point); returns the first output (rows by N).
+
+    Evaluated in chunks of ``chunk`` points by one mapped Function, made once (kept in ``cache``) and called
+    through :class:`NumpyFunction`: a map as long as a run would be rebuilt for every run, and the conversions of
+    large matrices cost more than the evaluation.
+    """
+    n_map = len(mapped_inputs)
+    key = ("along", f.name(), id(f), chunk, n_map)
+    g = cache.get(key)
+    if g is None:
+        g = cache[key] = NumpyFunction(f.map(f"{f.name()}_along", "serial", chunk, list(range(n_map, f.n_in())), []))
+    cols = [np.atleast_2d(np.asarray(a, dtype=float)) for a in mapped_inputs]
+    shared = [np.asarray(a, dtype=float) for a in shared_inputs]
+    N = cols[0].shape[1]
+    out = np.empty((f.size1_out(0), N))
+    for start in range(0, N, chunk):
+        stop = min(start + chunk, N)
+        block = [c[:, start:stop] for c in cols]
+        if stop - start < chunk:                           # the last chunk, padded with its last point
+            block = [np.hstack([b, np.repeat(b[:, -1:], chunk - (stop - start), axis=1)]) for b in block]
+        out[:, start:stop] = g(*block, *shared)[0][:, :stop - start]
+    return out
+
+
+class NumpyFunction:
+    """A dense CasADi Function called with numpy arrays through its zero-copy buffer (``Function.buffer``).
+
+    A plain call converts every numpy argument to a CasADi matrix and every result back, which for the large mapped
+    element functions of the SL costs about ten times the evaluation itself; here the arguments are handed over as
+    column-major memory and the results written into numpy arrays.  Arguments of shape (rows, columns) as the
+    Function's inputs (a transposed C-ordered array is passed without a copy); results as numpy arrays of the
+    outputs' shapes.  Not for concurrent use from several threads (one buffer per object).
+
+    Parameters
+    ----------
+    f : casadi.Function
+        A Function with dense inputs (its outputs may be sparse: they are returned dense).
+    """
+
+    def __init__(self, f):
+        for k in range(f.n_in()):
+            if not f.sparsity_in(k).is_dense():
+                raise ValueError(f"{f.name()}: input {f.name_in(k)} is sparse; NumpyFunction needs dense inputs")
+        self.function = f
+        self._shapes_in = [(f.size1_in(k), f.size2_in(k)) for k in range(f.n_in())]
+        self._shapes_out = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
+        # a sparse output is written as its nonzeros (column-major), then placed into a dense array
+        self._scatter = []
+        for k in range(f.n_out()):
+            sp = f.sparsity_out(k)
+            self._scatter.append(None if sp.is_dense() else tuple(np.asarray(v, dtype=np.intp)
+                                                                  for v in sp.get_triplet()))
+        self._buffer, self._trigger = f.buffer()
+
+    def __call__(self, *args) -> list:
+        if len(args) != len(self._shapes_in):
+            raise TypeError(f"{self.function.name()} takes {len(self._shapes_in)} arguments, got {len(args)}")
+        keep = []
+        for k, (a, shape) in enumerate(zip(args, self._shapes_in)):
+            a = np.asarray(a, dtype=float)
+            if a.size != shape[0] * shape[1] or (a.ndim == 2 and a.shape != shape):
+                raise ValueError(f"{self.function.name()}: argument {self.function.name_in(k)} has shape {a.shape}, "
+                                 f"expected {shape}")
+            col = np.ravel(a, order="F")                       # column-major, a view where it already is
+            if not col.flags.c_contiguous:
+                col = np.ascontiguousarray(col)
+            keep.append(col)
+            self._buffer.set_arg(k, memoryview(col))
+        out = [np.empty(r * c if sc is None else len(sc[0])) for (r, c), sc in zip(self._shapes_out, self._scatter)]
+        for k, o in enumerate(out):
+            self._buffer.set_res(k, memoryview(o))
+        self._trigger()
+        del keep
+        result = []
+        for o, (r, c), sc in zip(out, self._shapes_out, self._scatter):
+            if sc is None:
+                result.append(o.reshape(c, r).T)
+            else:
+                dense = np.zeros((r, c))
+                dense[sc[0], sc[1]] = o
+                result.append(dense)
+        return result
 
 
 def _read_manifest(folder: Path) -> dict:

@@ -289,7 +289,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                     from railgen.models import compile_function
                     g = compile_function(g, f"{self.model.name}-{self.model.manifest['key'][:16]}-{e['name']}"
                                             f"-{key}-{r}x{groups}")
-                maps[(key, r, groups)] = g
+                from railgen.models import NumpyFunction
+                g = maps[(key, r, groups)] = NumpyFunction(g)    # numpy in and out without conversions
             return g
 
         def call(key, f, Z):
@@ -300,12 +301,12 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                 r = int(change[0]) + 1 if len(change) else n
                 if n % r == 0 and np.all(k.reshape(-1, r) == k[::r, None]):
                     C = self._coefficient_table(e)[k[::r]]
-                    return np.asarray(mapped(key, f, r, n // r)(Z.T, C.T))
+                    return mapped(key, f, r, n // r)(Z.T, C.T)[0]
             # nodes off the knots (a Gaussian narrower than the knot spacing): per node, padded to a power of two
             # so that the mapped (and perhaps compiled) Functions are few
             size = 1 << max(int(n - 1).bit_length(), 4)
             Zp = np.vstack([Z, np.repeat(Z[-1:], size - n, axis=0)])
-            return np.asarray(mapped(key, f, 1, size)(Zp.T, self._coefficients_at(e, Zp[:, 0]).T))[:, :n]
+            return mapped(key, f, 1, size)(Zp.T, self._coefficients_at(e, Zp[:, 0]).T)[0][:, :n]
 
         def values(Z):
             return call("values", e["function"], Z).T

@@ -487,8 +487,8 @@ def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
     model : railgen.models.GeneratedModel
     simulation : railgen.solvers.simulate.Simulation
         A run at one speed, with its track input (``simulation.track``).
-    geometry : numpy.ndarray
-        The wheel/rail table the simulation ran on.
+    geometry : railgen.geometry.WheelRailTable or numpy.ndarray
+        The wheel/rail table the simulation ran on (an array: the base columns on the model's default grid).
 
     Returns
     -------
@@ -502,9 +502,10 @@ def track_shifting_forces(model, simulation, geometry) -> np.ndarray:
         raise ValueError(f"model {model.name} has no wheel_rail_forces function; regenerate it (railgen generate)")
     p = model.parameters(**simulation.inputs.get("parameters", {}))
     X = np.asarray(simulation.states, dtype=float)
-    f = model.function("wheel_rail_forces").map(len(X))
-    Y = np.asarray(f(X.T, np.asarray(simulation.track, dtype=float).T, p, float(speed) * IN_S_PER_MPH,
-                     np.asarray(geometry, dtype=float)))
+    # on the table the run read, as the simulation's right-hand side reads it (railgen.models.ModelOnGeometry)
+    Y = model.on_geometry(geometry).evaluate_along("wheel_rail_forces",
+                                                   [X.T, np.asarray(simulation.track, dtype=float).T],
+                                                   [p, float(speed) * IN_S_PER_MPH])
     return -Y.T * N_PER_LBF
 
 

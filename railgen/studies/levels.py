@@ -1,6 +1,7 @@
 """The same case at several derivation levels and creep laws (models regenerated as needed)."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +64,39 @@ def profile_constants(model, geometry, sigma: float = 0.1) -> dict:
     return {"lambda": float(row["lambda"]), "Delta": float(row["k_delta1"]), "a1": float(row["k_phi"])}
 
 
+def _terms_against_thesis(level: str) -> dict:
+    """The terms a level's lateral and yaw equations have that the thesis level drops, and the reverse
+    (:func:`railgen.derivation.compare.diff_levels`), counted; and the assumptions they differ by.
+
+    A symbolic derivation of both levels (half a minute): kept in the user cache by the derivation's source hash,
+    so that a study, or the next one, derives each level once."""
+    if level == "thesis":
+        return {"terms_not_in_thesis": 0, "thesis_terms_not_here": 0, "assumptions_differing": []}
+    import json
+
+    from railgen.contract import cache_dir
+    from railgen.models import derivation_sources_hash
+    path = cache_dir() / "level_diffs" / f"{derivation_sources_hash()}.json"
+    try:
+        known = json.loads(path.read_text())
+    except (OSError, ValueError):
+        known = {}
+    if level not in known:
+        from railgen.derivation.compare import diff_levels
+        d = diff_levels(level, "thesis")
+        known[level] = {"terms_not_in_thesis": sum(len(v) for v in d.only_first.values()),
+                        "thesis_terms_not_here": sum(len(v) for v in d.only_second.values()),
+                        "assumptions_differing": list(d.assumptions)}
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(known, indent=1, sort_keys=True))
+            os.replace(tmp, path)
+        except OSError:
+            pass                                   # a read-only cache: derived again next time
+    return dict(known[level])
+
+
 def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
                  creep_laws=("linear_kalker", "heuristic_saturation"), speed_mph=40.0, *, speeds_mph=None,
                  track_class=6, duration_s=30.0, seed=0, out=None, description=None, hunting_speeds_mph=None,
@@ -115,7 +149,6 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     -------
     StudyResult
     """
-    from railgen.derivation.compare import diff_levels
     from railgen.derivation.description import default_description, parse_description
     from railgen.derivation.generate import generate
     from railgen.models import ModelError, creep_law_suffix, load_model
@@ -164,14 +197,11 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
         crit, reals, _ = _linear_critical_speed(m, speeds, geometry, workers, scheduler, progress)
         hunt = hunting_speed(m, geometry, hunt_speeds, initial_excursion=hunting_excursion, workers=workers,
                              scheduler=scheduler, progress=progress)
-        d = diff_levels(lv, "thesis") if lv != "thesis" else None
-        count = lambda side: sum(len(v) for v in side.values())  # noqa: E731
+        terms = _terms_against_thesis(lv)
         label_m = lv + {"linear_kalker": "", "heuristic_saturation": " (saturated creep)"}.get(cl, f" ({cl} creep)")
         s = {"level": lv, "creep_law": cl, "model": m.name, "hunting_speed_mph": hunt.hunting_speed_mph,
              "linear_critical_speed_mph": crit,
-             "terms_not_in_thesis": count(d.only_first) if d else 0,
-             "thesis_terms_not_here": count(d.only_second) if d else 0,
-             "assumptions_differing": list(d.assumptions) if d else []}
+             **terms}
         sl_rms = {}
         if sl:
             res = statlin(m, speed_mph=speed_mph, geometry=geometry, track_class=track_class, route="elements")
