@@ -4,6 +4,25 @@ This file is a *test reference*: it does not import ``railgen.derivation`` or ``
 coach's parameters from the TOML (tomllib + pint, everything in SI), writes the equations of motion by hand and
 returns the first-order state matrix A(V) for x = [q; q_dot; e], e the yaw dampers' internal strokes.
 
+What it is independent of, and what not: the code (no import of railgen's derivation or solvers; the equations typed
+from the print and the elements written by hand), but not railgen's modelling conventions, which it shares by
+design, so a convention railgen got wrong would be reproduced here and pass:
+
+* roll moments act on the bogie only: the primary vertical elements see the wheelset's geometric roll (a1/a) y_w
+  but their force enters the bogie roll row alone (``acting=[ft]`` below), the moment on the wheelset being taken
+  by the rail -- railgen's convention (derivation/vehicle.py, point 3: "a roll element on a wheelset acts on the
+  truck only");
+* no gravity term in roll: no pendulum (gravitational roll) stiffness of the preloaded vertical springs in the
+  bogie's or the carbody's roll row (the wheelsets' gravitational stiffness L_A a1/a y of A.8.21 is there, from the
+  print) -- the coach's description switches railgen's own term off to match (``gravity_roll = false`` in
+  railgen/data/coach.toml; railgen's default is on);
+* the half carbody carries half the carbody's mass and roll inertia (``half = 0.5`` below) and no yaw -- railgen's
+  half-carbody variant (derivation/description.py).
+
+The check whose conventions come from elsewhere is tests/test_peer_vehicle.py: the Cooperrider car
+(railgen/data/cooperrider.toml) against the eigenvalues of DYTSI's own equations, a peer code's (its gravitational
+roll terms included), and closed forms written from DYTSI's sources rather than railgen's derivation.
+
 Wheelsets: A.8.21, A.8.22 of the seed (Arslan 1980, Appendix A; transcribed in ``tests/seed_equations.py``) with
 the track input u_L = u_psi = 0 (the Jacobian at rest on straight, perfect track):
 

@@ -131,7 +131,16 @@ def test_linear_critical_speed(models, variant):
     v_ref = R["critical_speed"](ref.A)
     v_rg = R["critical_speed"](railgen_A(models[variant]))
     assert v_ref is not None and v_rg is not None
-    assert 1.0 < v_ref < 150.0
+    # each is where its own A(V)'s rightmost eigenvalue crosses zero (not merely a speed inside the 1..150 m/s
+    # scan): negative on the whole scan below it, negative just below it, positive just above (0.02 %: twice the
+    # tolerance 1e-4 of critical_speed's Brent step)
+    for v_cr, A_of_V in ((v_ref, ref.A), (v_rg, railgen_A(models[variant]))):
+        below = np.arange(1.0, v_cr, 0.5)
+        worst = max((R["rightmost"](A_of_V(v)) for v in below), default=-np.inf)
+        assert worst < 0, f"{v_cr} m/s: unstable below it (rightmost real part {worst:.3g} on the scan)"
+        just_below, just_above = (R["rightmost"](A_of_V(v_cr * (1 + d))) for d in (-2e-4, 2e-4))
+        assert just_below < 0 < just_above, \
+            f"{v_cr} m/s: rightmost real part {just_below:.3g} just below, {just_above:.3g} just above"
     assert abs(v_rg - v_ref) / v_ref < 0.005, (v_rg, v_ref)
 
 

@@ -205,7 +205,26 @@ def test_en14363_is_a_judge_of_the_hunting_study():
     assert h.verdicts == ["decaying", "limit_cycle"]
     assert h.en14363[1]["ratio"] > 1.0 > 0.01 > h.en14363[0]["ratio"]
     assert "EN 14363" in h.en14363[1]["criterion"] and h.en14363[1]["location"]
-    assert 30.0 < h.hunting_speed_mph == h.en14363_speed_mph < 80.0 and h.judge == "en14363"
+    assert h.hunting_speed_mph == h.en14363_speed_mph and h.judge == "en14363"
+    # the bracketing evidence, not the scan's ends (any bisected value lies inside 30..80): the bisection is the
+    # one its verdicts dictate (each midpoint of the bracket left by the verdicts before it), every speed EN 14363
+    # passes lies below every speed it flags, and the reported speed is the midpoint of the final bracket
+    # [last passed, first flagged], no wider than xtol
+    lo, hi = 30.0, 80.0
+    for v, status in h.bisection:
+        assert v == 0.5 * (lo + hi) and status in ("stable", "unstable"), h.bisection
+        lo, hi = (lo, v) if status == "unstable" else (v, hi)
+    runs = [*zip(h.speeds_mph, (e["status"] for e in h.en14363)), *h.bisection]
+    passed = [v for v, s in runs if s == "stable"]
+    flagged = [v for v, s in runs if s == "unstable"]
+    assert max(passed) == lo < h.hunting_speed_mph < hi == min(flagged) and hi - lo <= 10.0
+    assert h.hunting_speed_mph == 0.5 * (lo + hi)
+    # ... and the bracket's ends are what EN 14363 says there, rerun on their own (no bisection: hi - lo < xtol):
+    # the criterion's ratio to its limit crosses 1 between them, and the motion judge calls the flagged run hunting
+    ends = hunting_speed(m, table, [lo, hi], duration_s=30.0, xtol_mph=10.0, judge="en14363")
+    assert [e["status"] for e in ends.en14363] == ["stable", "unstable"] and ends.bisection == []
+    assert ends.en14363[0]["ratio"] < 1.0 < ends.en14363[1]["ratio"]
+    assert ends.hunting_speed_mph == h.hunting_speed_mph and ends.hunting[1]
     motion = hunting_speed(m, table, [30.0, 80.0], duration_s=30.0, xtol_mph=10.0)
     assert motion.hunting_speed_mph < h.hunting_speed_mph
     assert motion.en14363_speed_mph == 80.0                 # by the motion judge: EN's lowest scanned flag

@@ -4,7 +4,6 @@ References: the EN 15302 (2008+A1:2010) Annex E rolling-radius differences ``dr_
 data, tests/data/en15302), computed independently of this code, and closed forms (a cone on a circular rail).
 """
 import runpy
-import time
 from pathlib import Path
 
 import numpy as np
@@ -218,12 +217,10 @@ def test_excursion_out_of_range_and_the_extension():
 
 # --- the railgen table ------------------------------------------------------------------------------------------------
 
-def test_geometry_table_conventions_and_speed():
+def test_geometry_table_conventions():
+    """(Its time is a benchmark: benchmarks/bench_profile_contact.py, against the table point by point.)"""
     grid = np.linspace(-0.25, 0.25, 201)                               # inside the flange-climb range
-    t0 = time.perf_counter()
     t = geometry_table("RUIC519A", "RUIC519A", "SUIC519A", grid)
-    elapsed = time.perf_counter() - t0
-    assert elapsed < 6.0                                                 # ~1.4 s here (2 shared cores)
     tab = t.table
     assert tab.shape == (201, 5) and not t.extended.any()
     c = 100
@@ -237,11 +234,10 @@ def test_geometry_table_conventions_and_speed():
     assert set(d) >= {"grid_in", "r_L", "r_R", "delta_L", "delta_R", "phi", "range_in", "inputs"}
 
 
-def test_contact_search_speed_201_points():
+def test_contact_search_201_points():
+    """(Its time is a benchmark: benchmarks/bench_profile_contact.py, against the search point by point.)"""
     y = np.linspace(-6.4, 6.4, 201)
-    t0 = time.perf_counter()
     g = contact_geometry("RUIC519A", "SUIC519A", y)
-    assert time.perf_counter() - t0 < 4.0                                # ~0.7 s here
     assert g.valid.all() and np.all(np.diff(g.phi) > 0)
     assert set(g.to_dict()) >= {"y_mm", "r_L", "r_R", "delta_L", "delta_R", "phi", "z_mm", "delta_r",
                                 "wheel_contact_L", "rail_contact_R", "inputs"}

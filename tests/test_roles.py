@@ -132,13 +132,26 @@ def test_coach_stability_sweep_finds_a_critical_speed(carbody):
     assert set(sw.status) <= {"stable", "unstable", "fold", "not_converged", "out_of_table"}
     assert sw.status[0] == "stable" and sw.status[-1] == "unstable"
     assert sw.critical_speed_mph is not None, sw.status
-    assert 300.0 < sw.critical_speed_mph < 450.0
+    crit = sw.critical_speed_mph
     assert sw.critical["kind"] == "crossing" and sw.critical["mode"].startswith("kinematic_truck")
-    assert 5.0 < sw.critical["frequency_hz"] < 20.0
-    # at the crossing the tracked mode's real part changes sign between the neighbouring speeds
-    k = int(np.searchsorted(speeds, sw.critical_speed_mph))
-    real = sw.modes[sw.critical["mode"]]["real"]
-    assert real[k - 1] < 0 < real[k]
+    # the bracketing evidence, not bounds inside the 200..500 mph scan: the critical speed lies between the last
+    # scanned speed with a stable solution and the first without one, where the tracked mode's real part changes
+    # sign; and its frequency between that mode's frequencies there
+    k = sw.status.index("unstable")
+    assert k > 0 and set(sw.status[:k]) == {"stable"} and speeds[k - 1] < crit < speeds[k]
+    mode = sw.modes[sw.critical["mode"]]
+    assert mode["real"][k - 1] < 0 < mode["real"][k]
+    f_lo, f_hi = sorted(mode["frequency_hz"][k - 1:k + 1])
+    assert f_lo < sw.critical["frequency_hz"] < f_hi
+    # ... and an independent route: single SL solves (not the branch) 0.05 mph either side are stable and unstable,
+    # their rightmost eigenvalue's real part changes sign there and its frequency is the crossing's
+    near = [railgen.statlin(model, pdf="gaussian", speed_mph=crit + d, track_class=6, geometry=geometry)
+            for d in (-0.05, 0.05)]
+    assert [str(r.status) for r in near] == ["stable", "unstable"]
+    tops = [complex(max(r.eigenvalues, key=lambda e: e.real)) for r in near]
+    assert tops[0].real < 0 < tops[1].real
+    for e in tops:
+        assert abs(e.imag) / (2 * np.pi) == pytest.approx(sw.critical["frequency_hz"], rel=1e-4)
 
 
 def test_sdp40_mode_names_unchanged():

@@ -106,9 +106,11 @@ def test_critical_speed_derivatives_equal_differences_of_located_crossings():
     V0, s0 = sens.values[-1], sens.values[:n]
     assert abs(sens.values[sens.outputs.index("mode_real")]) < 1e-8
     assert V0 == pytest.approx(_critical_speed(V0, s0), abs=1e-8)
-    for name in ("delta_y_1", "delta_y_2", "delta_y_3", "Tcp", "kpsi1_1", "kpy_1"):
-        if name not in P:
-            continue
+    checked = ("delta_y_1", "delta_y_2", "delta_y_3", "Tcp", "kpsi1_1", "kpy_1")
+    # every one is checked: a renamed or missing parameter is a failure, not a silently skipped comparison
+    assert [n for n in checked if n not in P] == [], f"not parameters of {MODEL.name}"
+    assert [n for n in checked if n not in sens.parameters] == [], "not in the sensitivity's parameters"
+    for name in checked:
         h = 1e-4 * P[name]
         fd = (_critical_speed(V0, s0, **{name: P[name] + h}) - _critical_speed(V0, s0, **{name: P[name] - h})) / (2 * h)
         assert sens.derivative("critical_speed_mph", name) == pytest.approx(fd, rel=1e-3, abs=1e-6 * V0 / P[name]), name

@@ -154,6 +154,8 @@ def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
                         hunting_speeds_mph=[20.0, 60.0, 100.0], sl_speeds_mph=[30.0, 60.0, 90.0])
     small = load_model("sdp40_half_small_angle", folder=tmp_path)
     g = linear_geometry_table(small, 0.05, 0.6, 0.012)
+    from scipy.optimize import brentq
+
     from railgen.solvers.hunting import hunting_speed
     h = hunting_speed(small, g, [20.0, 60.0, 100.0])
     assert next(x for x in st.summary if x["level"] == "small_angle")["hunting_speed_mph"] == h.hunting_speed_mph
@@ -169,13 +171,28 @@ def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
     assert s["sl_rms_excursion_1"] == row["sl_rms"]
     assert "sl_critical_speed_mph" in s
     crit = s["linear_critical_speed_mph"]
-    assert crit is not None and 2.0 < crit < 14.0
+    assert crit is not None
     jac = small.rhs_jacobian()
-    for v, sign in ((crit - 0.2, -1), (crit + 0.2, 1)):
+
+    def rightmost(v):
+        """Re of the rightmost eigenvalue of the Jacobian at rest at v mph, rigid-body zeros (|s| < 1e-6) left out."""
         A = np.array(jac(np.zeros(len(small.states)), np.zeros(6), small.parameters(), v * 17.6, g)[0])
         e = np.linalg.eigvals(A)
-        e = e[np.abs(e) > 1e-6]
-        assert np.sign(np.max(e.real)) == sign
+        return float(np.max(e[np.abs(e) > 1e-6].real))
+    for v, sign in ((crit - 0.2, -1), (crit + 0.2, 1)):
+        assert np.sign(rightmost(v)) == sign
+    # the bracketing evidence, not the scan's ends (2 < crit < 14 holds for any answer the scan can give): the
+    # study's real parts at the scanned speeds are the eigenvalues here; crit lies between the last scanned speed
+    # with every mode damped and the first with one growing; and it is the root of the rightmost real part located
+    # here by Brent's method to 1e-6 mph, within the study's tolerance (xtol 0.01 mph)
+    scan = [2.0, 6.0, 10.0, 14.0]
+    curve = st.curves["sweeps"]["small_angle"]
+    assert list(curve["speeds_mph"]) == scan and curve["critical_speed_mph"] == crit
+    reals = [rightmost(v) for v in scan]
+    assert curve["max_real"] == pytest.approx(reals, rel=1e-9, abs=1e-12)
+    k = next(i for i, r in enumerate(reals) if r >= 0)
+    assert k > 0 and max(reals[:k]) < 0 and scan[k - 1] < crit < scan[k]
+    assert crit == pytest.approx(brentq(rightmost, scan[k - 1], scan[k], xtol=1e-6), abs=0.02)
 
 
 def test_run_cases_orders_results_and_rejects_bad_workers():

@@ -1,6 +1,7 @@
 """Speeds at the face in any unit (issue 14): the same speed given in mph, km/h or m/s gives identical results."""
 import functools
 import json
+import re
 
 import numpy as np
 import pytest
@@ -151,6 +152,125 @@ def test_statlin_si_json_is_the_us_json_converted_by_pint(capsys):
     assert _registry().Unit(si["units"]["gains.k_yaw_stroke_1"]) == _registry().Unit("N*m/rad")
 
 
+# --- the physical dimension of every number, from a table of the test's own ---------------------------------------
+# The conversion tests above convert with the unit labels railgen writes: a label of the wrong kind (a yaw stroke
+# in inches) would be converted consistently and pass.  This table says what each family of keys *is*, from the
+# quantities' meanings (the thesis's variables and the SL's outputs), not from railgen's labels.  Dimensions are
+# compared as the exponents of pint's root units with the radian kept: pint counts the radian as dimensionless, so
+# by its dimensionality alone an angle would pass for a ratio and rad/s for Hz.
+_L, _A, _T, _F = "meter", "radian", "second", "newton"        # length, angle, time, force
+_SPEED = r"_(mph|km_h)"                                       # a speed key as either system spells it
+_N = r"_\d+"
+UNIT_FAMILIES = (
+    # vehicle speeds: the case's, the branch's start and points, the scan, the critical speed, the folds
+    (rf"^(inputs\.|branch\.)?(speed|start){_SPEED}$|^(speeds|critical_speed){_SPEED}$"
+     rf"|^critical\.(speed|folds_before){_SPEED}$|^folds\[\]\.speed{_SPEED}$", f"{_L}/{_T}"),
+    # the nonlinearity inputs (rms, means, along the branch): the excursions and lateral strokes are lengths, the
+    # yaw strokes angles, the bolster's yaw rate (the centreplate's Coulomb element acts on the slip rate, 2.8) an
+    # angle per time
+    (rf"^(rms|means|branch\.rms)\.(excursion|lateral_stroke){_N}$", _L),
+    (rf"^(rms|means|branch\.rms)\.yaw_stroke{_N}$", _A),
+    (rf"^(rms|means|branch\.rms)\.bolster_yaw_rate{_N}$", f"{_A}/{_T}"),
+    # the states: lateral displacements y_*, yaw and roll angles psi_*, phi_*, and their rates
+    (r"^(rms|mean)_states\.y_[a-z]+\d*$", _L),
+    (r"^(rms|mean)_states\.y_[a-z]+\d*_dot$", f"{_L}/{_T}"),
+    (r"^(rms|mean)_states\.(psi|phi)_[a-z]+\d*$", _A),
+    (r"^(rms|mean)_states\.(psi|phi)_[a-z]+\d*_dot$", f"{_A}/{_T}"),
+    # lateral accelerations of the trucks and the carbody
+    (rf"^acceleration_rms_(g|m_s2)\.(truck{_N}|carbody)$", f"{_L}/{_T}**2"),
+    # equivalent gains: a force per lateral stroke, a moment per yaw angle, a moment per yaw rate
+    (rf"^gains\.k_lateral_stroke{_N}$", f"{_F}/{_L}"),
+    (rf"^gains\.k_yaw_stroke{_N}$", f"{_F}*{_L}/{_A}"),
+    (rf"^gains\.c_bolster_yaw_rate{_N}$", f"{_F}*{_L}/({_A}/{_T})"),
+    # eigenvalues s = real + i imag: a growth rate per time, a circular frequency (angle per time), and the
+    # frequency |imag|/2 pi in Hz (cycles per time), of the least damped mode and of every tracked mode
+    (r"^(least_damped(\[\])?|modes\.\w+|branch\.modes\.\w+)\.real$", f"1/{_T}"),
+    (r"^least_damped(\[\])?\.imag$", f"{_A}/{_T}"),
+    (r"^(least_damped(\[\])?|modes\.\w+|branch\.modes\.\w+|critical)\.frequency_hz$", f"1/{_T}"),
+    # the SL's inputs: its frequency band, and the bolster yaw-rate rms below which the Coulomb gain is held
+    (r"^inputs\.band_hz$", f"1/{_T}"),
+    (r"^inputs\.sigma_low$", f"{_A}/{_T}"),
+    # the least damped mode's shape: phases are angles; a magnitude is its coordinate's unit per the unit of the
+    # reference coordinate (the one of magnitude 1)
+    (r"^least_damped\.mode_shape\.\w+\.phase_deg$", _A),
+    (r"^least_damped\.mode_shape\.\w+\.magnitude$", "mode shape"),
+)
+
+
+def _coordinate_dimension(name: str) -> str:
+    """A coordinate's dimension by its name: lateral displacements y_* are lengths, yaw and roll psi_*, phi_* angles."""
+    if name.startswith("y_"):
+        return _L
+    assert name.startswith(("psi_", "phi_")), f"coordinate {name!r} of no known kind"
+    return _A
+
+
+def _family_unit(record: dict, path: str) -> str | None:
+    """The unit (an SI expression of the dimension) the family of ``path`` has, or None for no family."""
+    hits = [unit for pattern, unit in UNIT_FAMILIES if re.search(pattern, path)]
+    assert len(hits) <= 1, f"{path} matches {len(hits)} families"
+    if not hits:
+        return None
+    if hits[0] == "mode shape":
+        shape = record["least_damped"]["mode_shape"]
+        ref = next(k for k, v in shape.items() if v["magnitude"] == 1.0)
+        return f"({_coordinate_dimension(path.split('.')[2])})/({_coordinate_dimension(ref)})"
+    return hits[0]
+
+
+def _dimension(unit: str) -> dict:
+    """The exponents of a unit's root units (pint), the radian kept as a dimension of its own."""
+    return dict(_registry().Quantity(1.0, unit).to_root_units().unit_items())
+
+
+def _check_dimensions(record: dict) -> int:
+    """Every unit of a record has the dimension of its key's family; a unit of no family is a failure, and so is a
+    number of a family with a dimension that carries no unit.  Returns how many units were checked."""
+    unmatched, wrong = [], []
+    for path, unit in record["units"].items():
+        expected = _family_unit(record, path)
+        if expected is None:
+            unmatched.append(f"{path} [{unit}]")
+        elif _dimension(_pint_unit(record, unit)) != _dimension(expected):
+            wrong.append(f"{path}: {unit}, not of the dimension of {expected}")
+    assert not unmatched, "units of no family: " + ", ".join(unmatched)
+    assert not wrong, "; ".join(wrong)
+    missing = [p for p, _ in _leaves(record) if p not in record["units"]
+               and _family_unit(record, p) is not None and _dimension(_family_unit(record, p))]
+    assert not missing, "numbers of a family without a unit: " + ", ".join(missing)
+    return len(record["units"])
+
+
+@pytest.mark.parametrize("argv", [["statlin", "--speed-mph", "60"], ["stability", "--speeds-mph", "50:70:10"]])
+def test_every_unit_has_the_dimension_of_its_quantity(argv, capsys):
+    """The ``us`` and ``si`` records of statlin and of the stability sweep: every unit railgen writes has the
+    physical dimension :data:`UNIT_FAMILIES` gives its key (an independent table), and every key with a unit is in
+    a family."""
+    for system in ("us", "si"):
+        record = _json(capsys, argv + ["--json", "--units", system])
+        assert record["units_system"] == system
+        assert _check_dimensions(record) > 40, system
+
+
+def test_the_thesis_g_is_printed_as_g_and_defined_once(capsys):
+    """Issue 22: the printed accelerations carry ``g`` (not pint's internal name ``g_thesis``), the JSON's units map
+    writes ``g`` and defines it once (``unit_definitions``: 386.4 in/s^2, the thesis's value), and ``--help`` says so."""
+    assert main(["statlin", "--speed-mph", "60"]) == 0
+    text = capsys.readouterr().out
+    lines = [ln for ln in text.splitlines() if "lateral acceleration rms" in ln]
+    assert len(lines) == 2 and all(ln.split()[-1] == "g" for ln in lines), lines
+    assert "g_thesis" not in text
+    record = _json(capsys, ["statlin", "--speed-mph", "60", "--json"])
+    acc = {k: u for k, u in record["units"].items() if k.startswith("acceleration_rms")}
+    assert acc and set(acc.values()) == {"g"}, acc
+    assert not any("g_thesis" in u for u in record["units"].values())
+    assert record["unit_definitions"] == {"g": record["unit_definitions"]["g"]}
+    assert float(record["unit_definitions"]["g"].split()[0]) == 386.4
+    with pytest.raises(SystemExit):
+        main(["statlin", "--help"])
+    assert "386.4 in/s^2" in capsys.readouterr().out
+
+
 def test_units_default_to_the_descriptions_own_system(capsys):
     """The SDP40's description is in lbf and in: ``us``; the coach's in m, N, kg: ``si``.  Printed text follows."""
     sdp = _json(capsys, ["statlin", "--speed-mph", "40", "--json"])
@@ -161,7 +281,9 @@ def test_units_default_to_the_descriptions_own_system(capsys):
     assert main(["statlin", "--vehicle", "coach", "--carbody", "full", "--speed", "160km/h", "--geometry", "conical:0.15",
                  "--units", "us"]) == 0
     text = capsys.readouterr().out
-    assert "99.4194 mph" in text and " in\n" in text
+    # 160 km/h in mph by the definition of the mile (1.609344 km exactly): 99.41939... mph, which the header prints
+    # with format g (six significant digits): 99.4194 mph
+    assert f"{160 / 1.609344:g} mph" in text and " in\n" in text
 
 
 def test_stability_sweep_in_si(capsys):
