@@ -7,6 +7,10 @@ at 40 mph and the solve at 60 mph reached along the branch from 30 mph, each the
 level and at the general level (linear creep), both by the element route; the thesis level's tables route (the
 describing functions of the same geometry) is printed for reference.  The general level's model is generated into
 the user cache when needed; its compiled element functions are built before the timing.
+
+Last, the general level with the heuristic saturation creep law (issue 23: 10 s or less at 40 mph, its quadrature
+error estimate reported and no larger than before): the direct solve at 40 mph, best of two, with every wheel/rail
+element's error estimate (against the order 2n + 1 rule and every second knot) and its largest gain.
 """
 
 from railgen.derivation.description import default_description
@@ -18,13 +22,18 @@ from railgen.solvers.statlin import statlin
 from railgen.studies.specs import geometry_from_spec
 
 
+def _general(creep_law="linear_kalker"):
+    name = "sdp40_half_general" + ("" if creep_law == "linear_kalker" else "_saturated")
+    try:
+        return load_model(name)
+    except ModelError:
+        generate(default_description(), ("half",), "general", models_cache_dir(), creep_law=creep_law)
+        return load_model(name)
+
+
 def main():
     thesis = load_model("sdp40_half_thesis")
-    try:
-        general = load_model("sdp40_half_general")
-    except ModelError:
-        generate(default_description(), ("half",), "general", models_cache_dir())
-        general = load_model("sdp40_half_general")
+    general = _general()
     geometry, _ = geometry_from_spec(thesis, "heumann")
     cases = {"direct, 40 mph": dict(speed_mph=40.0, start_mph=None),
              "branch 30 -> 60 mph": dict(speed_mph=60.0, start_mph=30.0)}
@@ -36,6 +45,14 @@ def main():
         print(f"{label:22s} thesis (elements) {t_th:7.3f} s   general (elements) {t_ge:7.3f} s   "
               f"ratio {t_ge / t_th:5.2f}x   [thesis, tables route {t_tab:6.3f} s]   "
               f"status {r_th.status}/{r_ge.status}")
+    saturated = _general("heuristic_saturation")
+    statlin(saturated, geometry=geometry, route="elements", speed_mph=40.0)      # compiles its elements once
+    t_sat, r_sat = best_of(lambda: statlin(saturated, geometry=geometry, route="elements", speed_mph=40.0), repeat=2)
+    print(f"general, heuristic saturation, direct 40 mph: {t_sat:.2f} s (target 10 s)   status {r_sat.status}   "
+          f"rms excursion_1 {r_sat.rms['excursion_1']:.6g} in")
+    for name, q in r_sat.gain_quadrature.items():
+        print(f"    {name}: order {q['order']}, error estimate {q['error_estimate']:.6g} against order "
+              f"{q['estimated_against_order']} (largest gain {q['largest_gain']:.6g}), {q['n_evaluations']} nodes")
 
 
 if __name__ == "__main__":

@@ -475,8 +475,9 @@ class ModelOnGeometry:
 def compile_function(f, key: str):
     """A CasADi Function compiled to C by CasADi code generation and the system C compiler, cached by ``key``.
 
-    The shared library is build output: it lives in the user cache (:func:`railgen.contract.cache_dir`) under the key
-    and the CasADi version, is never committed, and a different key or version builds anew.  Without a C compiler
+    The shared library is build output: it lives in the user cache (:func:`railgen.contract.cache_dir`) under the key,
+    a digest of the Function's serialized form and the CasADi version, is never committed, and a different key,
+    Function or version builds anew.  Without a C compiler
     (or if compiling fails) the function is returned as it is, interpreted.
     """
     import os
@@ -486,7 +487,11 @@ def compile_function(f, key: str):
     cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
     if cc is None:
         return f
-    folder = cache_dir() / "compiled" / f"{key}-casadi{ca.__version__}"
+    # the Function's own serialized form in the name too: a caller's key names what is compiled, this digest
+    # what it is, so that a changed construction under the same key never loads a stale library
+    import hashlib
+    digest = hashlib.sha256(f.serialize().encode()).hexdigest()[:12]
+    folder = cache_dir() / "compiled" / f"{key}-{digest}-casadi{ca.__version__}"
     lib = folder / f"{f.name()}.so"
     if not lib.exists():
         folder.mkdir(parents=True, exist_ok=True)

@@ -263,14 +263,13 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         values, jacobian = self._element_values(e)
         return gaussian_expectation(values, m, S, e["order"], method="stein",
                                     exact_inputs=e["exact"], exact_degree=e["degree"], estimate=estimate,
-                                    table_input=0, table_knots=self.knots,
-                                    jacobian=jacobian if len(e["exact"]) < len(idx) - 1 else None)
+                                    table_input=0, table_knots=self.knots, jacobian=jacobian)
 
     def _element_values(self, e):
         """The element's outputs (and Jacobian in its inputs, the table held fixed) on a batch of input rows: its
         coefficients at the rows' excursions (on the table's knots: from a table of them made once per speed),
         then its generated function mapped over the batch (the mapped Functions made once per batch size)."""
-        maps = e.setdefault("maps", {})
+        maps = self._model_cache().setdefault(("element", e["name"]), {})
 
         def mapped(key, f, r, groups):
             """``f`` over ``groups`` groups of ``r`` nodes that share their coefficients (a knot of the table):
@@ -281,7 +280,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                 import casadi as ca
                 # MX: the inner map stays a loop over calls of f (SX would inline r copies of it)
                 z, c = (ca.MX.sym(f.name_in(k), f.size1_in(k), r if k == 0 else 1) for k in range(2))
-                inner = ca.Function(f"{f.name()}_group", [z, c], [f.map(r)(z, c)])
+                inner = ca.Function(f"{f.name()}_group", [z, c], f.map(r).call([z, c]))
                 g = inner.map(groups)
                 if f.n_instructions() * r * groups > _COMPILE_ABOVE:
                     # a large element on many nodes: compiled to C, about 5 times faster than CasADi's virtual
@@ -301,28 +300,45 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                 r = int(change[0]) + 1 if len(change) else n
                 if n % r == 0 and np.all(k.reshape(-1, r) == k[::r, None]):
                     C = self._coefficient_table(e)[k[::r]]
-                    return mapped(key, f, r, n // r)(Z.T, C.T)[0]
+                    return mapped(key, f, r, n // r)(Z.T, C.T)
             # nodes off the knots (a Gaussian narrower than the knot spacing): per node, padded to a power of two
             # so that the mapped (and perhaps compiled) Functions are few
             size = 1 << max(int(n - 1).bit_length(), 4)
             Zp = np.vstack([Z, np.repeat(Z[-1:], size - n, axis=0)])
-            return mapped(key, f, 1, size)(Zp.T, self._coefficients_at(e, Zp[:, 0]).T)[0][:, :n]
+            return [o[:, :n * o.shape[1] // size] for o in
+                    mapped(key, f, 1, size)(Zp.T, self._coefficients_at(e, Zp[:, 0]).T)]
 
-        def values(Z):
-            return call("values", e["function"], Z).T
-
-        def jacobian(Z):
-            f = maps.get(("jacobian_function",))
+        def with_jacobian():
+            """The element's outputs and their Jacobian in its inputs in one Function (one pass over the nodes,
+            the subexpressions shared)."""
+            f = maps.get(("values_jacobian_function",))
             if f is None:
                 import casadi as ca
                 el = e["function"]
                 z, c = (ca.SX.sym(el.name_in(k), el.sparsity_in(k)) for k in range(2))
-                f = maps[("jacobian_function",)] = ca.Function("element_jacobian", [z, c],
-                                                               [ca.jacobian(el(z, c), z)])
+                h = el(z, c)
+                f = maps[("values_jacobian_function",)] = ca.Function("element_values_jacobian", [z, c],
+                                                                      [h, ca.densify(ca.jacobian(h, z))])
+            return f
+
+        last = {}
+
+        def values(Z):
+            if not needs_jacobian:
+                return call("values", e["function"], Z)[0].T
+            F, J = call("values_jacobian", with_jacobian(), Z)                 # J: (m, n d), node-major blocks
+            last["nodes"], last["jacobian"] = Z, J
+            return F.T
+
+        def jacobian(Z):
+            if last.get("nodes") is not Z:
+                values(Z)
             n = Z.shape[0]
-            J = call("jacobian", f, Z)                                             # (m, n d), node-major blocks
+            J = last.pop("jacobian")
+            last.pop("nodes")
             return J.reshape(e["function"].numel_out(0), n, Z.shape[1]).transpose(1, 0, 2)
-        return values, jacobian
+        needs_jacobian = len(e["exact"]) < len(e["z"]) - 1
+        return values, (jacobian if needs_jacobian else None)
 
     def _coefficient_table(self, e) -> np.ndarray:
         """The element's coefficients on every knot of the table (rows), made once per speed."""
@@ -330,7 +346,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         table = tables.get(e["name"])
         if table is None:
             g = self.geometry_at(self.knots)
-            table = tables[e["name"]] = np.asarray(e["coefficients"].map(len(self.knots))(g.T, self.p, self.V)).T
+            table = tables[e["name"]] = np.asarray(self._mapped(e["coefficients"], len(self.knots))(g.T, self.p,
+                                                                                                   self.V)).T
         return table
 
     def _coefficients_at(self, e, dy) -> np.ndarray:
@@ -361,7 +378,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         if fine is None:
             x = np.union1d(self.knots, 0.5 * (self.knots[1:] + self.knots[:-1]))
             f = self.model.function("geometry_at")
-            fine = self._fine_geometry = (x, np.asarray(f.map(len(x))(x[None, :], self.geometry)).T)
+            fine = self._fine_geometry = (x, np.asarray(self._mapped(f, len(x))(x[None, :], self.geometry)).T)
         x, values = fine
         k = self._nearest_knots(dy)
         if k is not None:
@@ -385,9 +402,16 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             cache[key] = vals[inverse]
         return cache[key]
 
+    def _model_cache(self) -> dict:
+        """CasADi maps (and their buffers) of this model's functions, shared by every SL of the model in this thread
+        (the cases of a branch, a sweep, a study): making a map costs more than calling it."""
+        import threading
+        caches = self.model.__dict__.setdefault("_element_sl_maps", {})
+        return caches.setdefault(threading.get_ident(), {})
+
     def _mapped(self, f, n):
         """``f.map(n)``, made once per function and size (making a map costs more than calling it)."""
-        maps = self.__dict__.setdefault("_maps", {})
+        maps = self._model_cache().setdefault("maps", {})
         g = maps.get((f.name(), n))
         if g is None:
             g = maps[(f.name(), n)] = f.map(n)
@@ -430,10 +454,15 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                 break
             K = self.matrices(g)[2]
             step = np.linalg.lstsq(K, -r, rcond=1e-12)[0]
+            size = np.max(np.abs(Zq @ step) / (sigma + 1e-14 * np.abs(mz) + 1e-300))
+            if size <= 1e-12:
+                # a step at the rounding floor of the residual (a mirror-symmetric geometry, whose mean force is
+                # a sum of cancelling terms): the mean stays where it is, with the gains evaluated there, so
+                # that the elements a difference step does not move keep their cached expectations
+                break
             mu = mu + step
             # converged: the step a billionth of the fluctuation (Newton's is quadratic), or at the rounding floor
             # (a step that no longer halves, below a millionth of it)
-            size = np.max(np.abs(Zq @ step) / (sigma + 1e-14 * np.abs(mz) + 1e-300))
             if size <= 1e-9 or (size <= 1e-6 and size > 0.5 * last):
                 g, _ = self._gains_at(sigma, C, Zq @ mu, T)
                 break
@@ -538,7 +567,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
     def log_jacobian(self, x, side: int = 0):
         """F(x) = log S(exp x) - x and its Jacobian: by forward differences (the gains are quadratures of tables),
         updated between fresh ones by Broyden's rank-one formula while the residual falls by half a step (a fresh
-        one every fourth call, on a stall, and for the one-sided Jacobians ``side`` of the solver's fallback)."""
+        one every fourth call, on a stall, when the solver finds no descent along an updated one
+        (:meth:`refresh_jacobian`), and for the one-sided Jacobians ``side`` of the solver's fallback)."""
         x = np.asarray(x, dtype=float)
         F0 = np.log(self.computed_sigma(np.exp(x))) - x
         last = self.__dict__.get("_broyden")
@@ -552,6 +582,16 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         J = self._difference_jacobian(x, F0, side)
         self._broyden = (x, F0, J, 0)
         return F0, J
+
+    def refresh_jacobian(self, x):
+        """``(F, J)`` at ``x`` with a fresh difference Jacobian when the last one given there was a Broyden update,
+        else None (the solver asks when no step descends along the Jacobian it has)."""
+        last = self.__dict__.get("_broyden")
+        if last is None or last[3] == 0 or not np.array_equal(last[0], np.asarray(x, dtype=float)):
+            return None
+        J = self._difference_jacobian(last[0], last[1], 0)
+        self._broyden = (last[0], last[1], J, 0)
+        return last[1], J
 
     def _difference_jacobian(self, x, F0, side):
         J = np.empty((len(x), len(x)))

@@ -168,7 +168,9 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
     # a far start: cheap Anderson iterations (no Jacobian) until the residual is below ``warm``, then Newton
     pre = _anderson(problem, sigma0, warm, 15) if warm else None
     done = 0
-    if pre is not None and pre.converged:
+    if pre is not None and (pre.converged or (pre.history and pre.residual < 0.5 * pre.history[0])):
+        # Newton from where Anderson got to, also when it stopped short of ``warm`` having gained (a start far
+        # off, whose first Newton steps are capped at a factor e per rms value and each costs a Jacobian)
         sigma0, history, done = pre.sigma, list(pre.history), pre.iterations
     x = np.log(sigma0)
     try:
@@ -183,23 +185,30 @@ def _newton(problem, sigma0, tol, max_iterations, warm=0.02) -> FixedPoint:
         if res < tol:
             return FixedPoint(np.exp(x), True, done + it, res, history, "newton", hit_table, "converged")
         f2 = float(F @ F)
-        try:
-            dx = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            dx = np.linalg.lstsq(J, -F, rcond=None)[0]
-        big = np.max(np.abs(dx))
-        if big > 1.0:                                      # at most a factor e per step in any rms value
-            dx = dx / big
         accepted = None
-        lam = 1.0
-        while lam >= 1.0 / 64:
-            Fn = _residual(problem, x + lam * dx, notes)
-            if Fn is None:
-                hit_table = True
-            elif Fn @ Fn <= (1.0 - 1e-4 * lam) * f2:
-                accepted = x + lam * dx
+        for _attempt in range(2):
+            try:
+                dx = np.linalg.solve(J, -F)
+            except np.linalg.LinAlgError:
+                dx = np.linalg.lstsq(J, -F, rcond=None)[0]
+            big = np.max(np.abs(dx))
+            if big > 1.0:                                      # at most a factor e per step in any rms value
+                dx = dx / big
+            lam = 1.0
+            while lam >= 1.0 / 64:
+                Fn = _residual(problem, x + lam * dx, notes)
+                if Fn is None:
+                    hit_table = True
+                elif Fn @ Fn <= (1.0 - 1e-4 * lam) * f2:
+                    accepted = x + lam * dx
+                    break
+                lam *= 0.5
+            # a problem whose Jacobian was a quasi-Newton update gives a fresh one for a second try
+            fresh = None if accepted is not None or not hasattr(problem, "refresh_jacobian") else \
+                problem.refresh_jacobian(x)
+            if fresh is None:
                 break
-            lam *= 0.5
+            F, J = fresh
         if accepted is None:
             # at a kink of the gains (a table row, the Coulomb lock-up) the one-sided Jacobians' Newton steps
             # (a semismooth Newton step) usually descend where the averaged one does not

@@ -282,10 +282,18 @@ def test_every_study_runs_from_the_cli(study, tmp_path):
 def test_levels_study_from_the_cli(tmp_path):
     r = _railgen("study", "levels", "--levels", "thesis,small_angle", "--creep-laws", "linear_kalker",
                  "--duration", "6", "--speeds-mph", "2:14:4", "--models-dir", str(tmp_path), "--workers", "1",
-                 "--no-sl", "--json")
+                 "--no-sl", "--no-hunting", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert [s["level"] for s in d["summary"]] == ["thesis", "small_angle"]
+    # the costly parts left out are left out, and said so: no SL, no disturbed runs
+    assert d["inputs"]["sl"] is False and d["inputs"]["hunting"] is False
+    assert all(s["hunting_speed_mph"] is None and "sl_status" not in s for s in d["summary"])
+    assert any("not run" in n for n in d["notes"])
+    assert all(s["linear_critical_speed_mph"] is not None for s in d["summary"])
+    # the scans are options of this study; another study refuses them
+    bad = _railgen("study", "speed-sweep", "--speeds-mph", "50:60:10", "--no-hunting")
+    assert bad.returncode == 2 and "does not use --no-hunting" in bad.stderr
 
 
 def test_sweep_study_as_an_xarray_grid_and_netcdf(tmp_path):

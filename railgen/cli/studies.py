@@ -39,7 +39,7 @@ _STUDY_OPTIONS = {
     "clearances": {"speed_mph", "speeds_mph", "gains", "pdf", "track_class", "grid"},
     "half-vs-full": {"speed_mph", "gains", "pdf", "track_class", "grid", "geometry"},
     "levels": {"geometry", "levels", "creep_laws", "speed_mph", "speeds_mph", "track_class", "duration", "seed",
-               "models_dir", "no_sl"},
+               "models_dir", "no_sl", "no_hunting", "hunting_speeds_mph", "sl_speeds_mph"},
     "monte-carlo": {"geometry", "gains", "seeds", "speed_mph", "track_class", "duration", "level", "creep_law"},
     "hunting": {"geometry", "gains", "speeds_mph", "initial_excursion", "method", "rate", "settle", "no_refine",
                 "floor", "tolerance", "duration", "level", "creep_law"},
@@ -108,7 +108,10 @@ def _run_study(args):
                               levels=tuple(args.levels.split(",")), creep_laws=tuple(args.creep_laws.split(",")),
                               speed_mph=args.speed_mph or 40.0, speeds_mph=speeds, track_class=args.track_class,
                               duration_s=args.duration or 30.0, seed=args.seed, out=args.models_dir,
-                              sl=not args.no_sl, **par)
+                              sl=not args.no_sl, hunting=not args.no_hunting,
+                              hunting_speeds_mph=speed_range(args.hunting_speeds_mph) if args.hunting_speeds_mph
+                              else None,
+                              sl_speeds_mph=speed_range(args.sl_speeds_mph) if args.sl_speeds_mph else None, **par)
     model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     pdf = args.pdf
     # the SL studies: the Appendix D tables (--gains), or the describing functions of a geometry (--geometry)
@@ -310,7 +313,12 @@ def add_parsers(sub) -> None:
     s.add_argument("--tolerance", type=float, default=0.005,
                    help="hunting ramp: trend per cycle below -tolerance is a decay (default 0.005)")
     s.add_argument("--levels", default="general,linear_creep,thesis,small_angle,linear_profile,conical")
-    s.add_argument("--no-sl", action="store_true", help="levels: simulations only (no SL per level)")
+    s.add_argument("--no-sl", action="store_true", help="levels: no SL per level (nor its branch)")
+    s.add_argument("--no-hunting", action="store_true",
+                   help="levels: no disturbed runs for the nonlinear critical speed (hunting_speed_mph left empty)")
+    s.add_argument("--hunting-speeds-mph", help="levels: the disturbed runs' scan START:STOP:STEP [mph] "
+                   "(default 20:160:20)")
+    s.add_argument("--sl-speeds-mph", help="levels: the SL branch's speeds START:STOP:STEP [mph] (default 30:140:10)")
     s.add_argument("--creep-laws", default="linear_kalker,heuristic_saturation")
     s.add_argument("--models-dir", help="where the levels study generates its models (default: the cache)")
     s.add_argument("--grid", default="thesis", choices=("thesis", "dense"),

@@ -100,8 +100,8 @@ def _terms_against_thesis(level: str) -> dict:
 def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
                  creep_laws=("linear_kalker", "heuristic_saturation"), speed_mph=40.0, *, speeds_mph=None,
                  track_class=6, duration_s=30.0, seed=0, out=None, description=None, hunting_speeds_mph=None,
-                 hunting_excursion=0.2, sl=True, sl_speeds_mph=None, profile_sigma=0.1, workers=None,
-                 scheduler=None, progress=None) -> StudyResult:
+                 hunting_excursion=0.2, sl=True, sl_speeds_mph=None, profile_sigma=0.1, hunting=True,
+                 workers=None, scheduler=None, progress=None) -> StudyResult:
     """The same case at several derivation levels and creep laws: SL and simulation, critical speeds, per level.
 
     Each (level, creep law) model of the half carbody is generated (once; regenerated when stale) into ``out``.
@@ -134,6 +134,8 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
         ``profile_sigma``; the values are in the study's inputs).
     sl : bool
         Run the SL and its stability sweep (default).
+    hunting : bool
+        Run the disturbed runs of the nonlinear critical speed (default); False leaves ``hunting_speed_mph`` None.
     sl_speeds_mph : sequence, optional
         The SL branch's speeds (default 30-140 mph by 10).
     hunting_speeds_mph : sequence, optional
@@ -193,13 +195,17 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     from railgen.solvers.hunting import hunting_speed
     hunt_speeds = speed_range(hunting_speeds_mph if hunting_speeds_mph is not None else np.arange(20.0, 161.0, 20.0))
     sl_speeds = speed_range(sl_speeds_mph if sl_speeds_mph is not None else np.arange(30.0, 140.1, 10.0))
+    from railgen.solvers.parallel import _progress
+    bar = _progress(len(models), progress, "levels")
     for (lv, cl), m, sim in zip(combos, models, sims):
+        bar.set_postfix_str(m.name)
         crit, reals, _ = _linear_critical_speed(m, speeds, geometry, workers, scheduler, progress)
         hunt = hunting_speed(m, geometry, hunt_speeds, initial_excursion=hunting_excursion, workers=workers,
-                             scheduler=scheduler, progress=progress)
+                             scheduler=scheduler, progress=progress) if hunting else None
         terms = _terms_against_thesis(lv)
         label_m = lv + {"linear_kalker": "", "heuristic_saturation": " (saturated creep)"}.get(cl, f" ({cl} creep)")
-        s = {"level": lv, "creep_law": cl, "model": m.name, "hunting_speed_mph": hunt.hunting_speed_mph,
+        s = {"level": lv, "creep_law": cl, "model": m.name,
+             "hunting_speed_mph": hunt.hunting_speed_mph if hunt is not None else None,
              "linear_critical_speed_mph": crit,
              **terms}
         sl_rms = {}
@@ -221,11 +227,14 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
                 row["sl_rms"] = sl_rms.get(k)
             rows.append(row)
         curves["sweeps"][label_m] = {"speeds_mph": speeds, "max_real": reals, "critical_speed_mph": crit}
+        bar.update()
+    bar.close()
     inputs = {"geometry": label, "levels": list(levels), "creep_laws": list(creep_laws), "speed_mph": float(speed_mph),
               "track_class": track_class, "duration_s": duration_s, "seed": seed, "models_folder": str(folder),
-              "profile_constants": constants, "sl": bool(sl)}
-    notes = [f"hunting speeds: disturbed runs on a perfect track (every wheelset released from "
-             f"{hunting_excursion:g} in); linear critical speeds: eigenvalues of the rhs Jacobian at rest "
+              "profile_constants": constants, "sl": bool(sl), "hunting": bool(hunting)}
+    notes = [(f"hunting speeds: disturbed runs on a perfect track (every wheelset released from "
+              f"{hunting_excursion:g} in); " if hunting else "hunting speeds: not run (hunting=False); ") +
+             "linear critical speeds: eigenvalues of the rhs Jacobian at rest "
              "(primary lateral springs inside their clearance, bolster free), far below the hunting speeds"]
     if sl:
         notes.append("SL: the element route (Gaussian gains of the generated wheel/rail elements), at every level; "
