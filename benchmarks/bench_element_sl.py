@@ -18,7 +18,7 @@ from railgen.derivation.generate import generate
 from railgen.contract import models_cache_dir
 from railgen.bench import best_of
 from railgen.models import ModelError, load_model
-from railgen.solvers.statlin import statlin
+from railgen.solvers.sl.statlin import statlin
 from railgen.studies.specs import geometry_from_spec
 
 

@@ -1,4 +1,4 @@
-"""Cost of the contact search from profile curves (solvers/profile_contact.py), each timing beside its baseline.
+"""Cost of the contact search from profile curves (solvers/contact/profile_contact.py), each timing beside its baseline.
 
     python benchmarks/bench_profile_contact.py [--repeat N]
 
@@ -28,7 +28,7 @@ import argparse
 import numpy as np
 
 from railgen.bench import best_of
-from railgen.solvers.profile_contact import MM_PER_IN, _setup, _solve, contact_geometry, geometry_table
+from railgen.solvers.contact.profile_contact import MM_PER_IN, _setup, _solve, contact_geometry, geometry_table
 
 WHEEL, RAIL = "RUIC519A", "SUIC519A"
 COLUMNS = ("r_L", "r_R", "delta_L", "delta_R", "phi")

@@ -7,7 +7,7 @@ the stability sweep; then, each the best of three,
 
 * one SL branch point: the mean cost of a point of that sweep's branch (its continuation steps and corrector
   solves, over the branch's points);
-* the gradient: :func:`railgen.solvers.sensitivity.sl_sensitivity` at the crossing, every parameter (62), rms
+* the gradient: :func:`railgen.solvers.design.sensitivity.sl_sensitivity` at the crossing, every parameter (62), rms
   values, the crossing mode and dV_cr/dp;
 * the finite-difference baseline beside it: for every parameter, the crossing located again at p +- h by Brent's
   method on direct SL solves warm-started at the crossing.
@@ -19,10 +19,10 @@ from scipy.optimize import brentq
 
 from railgen.bench import best_of
 from railgen.models import load_model
-from railgen.solvers.sensitivity import critical_speed_sensitivity, sl_sensitivity
-from railgen.solvers.stability import modes
-from railgen.solvers.statlin import StatisticalLinearization
-from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.design.sensitivity import critical_speed_sensitivity, sl_sensitivity
+from railgen.solvers.modes import modes
+from railgen.solvers.sl.statlin import StatisticalLinearization
+from railgen.solvers.stability.sweep import stability_sweep
 
 
 def main():

@@ -19,7 +19,7 @@ from railgen.contract import models_cache_dir
 from railgen.derivation.description import default_description, parse_description
 from railgen.derivation.generate import generate
 from railgen.models import ModelError, load_model
-from railgen.solvers.statlin import statlin
+from railgen.solvers.sl.statlin import statlin
 from railgen.studies.cases import _simulate_task
 from railgen.studies.levels import profile_constants
 from railgen.studies.specs import geometry_from_spec

@@ -4,7 +4,7 @@ One description holds a locomotive (or any carbody on trucks): its parameters wi
 design repeated at each truck centre, the wheelsets on each truck's axles, and the suspension elements between
 bodies.  The half carbody and the full carbody come from the same description (:meth:`VehicleDescription.variant`):
 the full carbody has all trucks, their bolsters and the carbody yaw; the half carbody has the first truck, half the
-carbody mass and roll inertia, and no carbody yaw (DESIGN.md, point 1).
+carbody mass and roll inertia, and no carbody yaw (docs/design.md, point 1).
 
 Every error names the file, the entry and what is expected (:class:`DescriptionError`).
 """

@@ -15,7 +15,7 @@ parameters, gains and geometry columns):
 * ``wheel_rail_forces_local(x, u, p, V, g) -> Y``: per wheelset, the lateral force of the rails on it in the
   track plane (creep and normal forces of both wheels, lbf); the track shifting force sum Y of EN 14363 is its
   negative;
-* ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their DESIGN.md names;
+* ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their docs/design.md names;
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
 * ``delays(p, V) -> tau``: the time each axle runs behind the first;
 * the element form, at every level (issue 12): ``element_inputs(x, u, p)``, the inputs of the wheel/rail elements

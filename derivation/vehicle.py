@@ -177,7 +177,7 @@ def _maxwell_force(s: sp.Expr, e: sp.Expr, e_dot: sp.Expr, p: dict) -> tuple[sp.
 
 
 def _input_name(element, body_a: _Body, body_b: _Body, axle: int | None) -> tuple[str, bool]:
-    """DESIGN.md names of the nonlinearity inputs; (name, uses the rate)."""
+    """docs/design.md names of the nonlinearity inputs; (name, uses the rate)."""
     pair = (body_a.kind, body_b.kind)
     if element.kind == "deadband_spring" and element.direction == "lateral" and pair == ("wheelset", "truck"):
         return f"lateral_stroke_{axle}", False

@@ -28,7 +28,7 @@ BENCH_KEYS = ("statlin_half_s", "statlin_full_s", "critical_speed_continuation_s
 
 def baseline_statlin(model, speed_mph: float, tol: float = 1e-4, max_iterations: int = 300):
     """SL the straightforward way (see the module docstring); returns (iterations, sigma)."""
-    from .solvers.statlin import StatisticalLinearization
+    from .solvers.sl.statlin import StatisticalLinearization
     sl = StatisticalLinearization(model, speed_mph=speed_mph, grid="thesis")
     sigma = sl.initial_sigma()
     n, m = sl.n, sl.m
@@ -58,8 +58,8 @@ def baseline_sweep(model, speeds, max_iterations=60):
     counted as unstable), with fresh iterations inside the bracket."""
     from scipy.optimize import brentq
 
-    from .solvers.stability import modes
-    from .solvers.statlin import StatisticalLinearization
+    from .solvers.modes import modes
+    from .solvers.sl.statlin import StatisticalLinearization
 
     def real_part(v, sigma0=None):
         sl = StatisticalLinearization(model, speed_mph=v, grid="thesis", scheme="anderson",
@@ -108,8 +108,8 @@ def run_benchmarks(repeat: int = 3, simulation_s: float = 100.0) -> dict:
     dict
     """
     from .models import load_model
-    from .solvers.statlin import statlin
-    from .solvers.sweep import stability_sweep
+    from .solvers.sl.statlin import statlin
+    from .solvers.stability.sweep import stability_sweep
 
     half, full = load_model("sdp40_half_thesis"), load_model("sdp40_full_thesis")
     out: dict = {}
@@ -127,7 +127,7 @@ def run_benchmarks(repeat: int = 3, simulation_s: float = 100.0) -> dict:
     out["critical_speed_mph"] = sw.critical_speed_mph
     out["critical_kind"] = (sw.critical or {}).get("kind")
     out["branch_points"] = len(sw.branch["speed_mph"])
-    from .solvers.simulate import linear_geometry_table, simulate
+    from .solvers.simulation.simulate import linear_geometry_table, simulate
     table = linear_geometry_table(half, 0.1, 2.5, 0.04)
     half.compiled_rhs()                                   # build output, made once and cached (not timed)
     simulate(half, table, 40, 6, 1.0, seed=1)             # the compiled step, likewise

@@ -13,7 +13,7 @@ RSGEO tables: one wheel's table serves both).  The table is valid over :attr:`Wh
 bound to it (:meth:`railgen.models.GeneratedModel.on_geometry`) reads it there and nowhere else.
 
 Units inside, as everywhere in railgen: lengths in inches, angles in radians; the Kalker coefficients C_ij are
-dimensionless.  Readers of files in other units convert (:func:`railgen.solvers.contact_tables`).
+dimensionless.  Readers of files in other units convert (:func:`railgen.solvers.contact.contact_tables`).
 
 This module is part of the model contract (no sympy; casadi only where a lookup is built).
 """

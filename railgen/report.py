@@ -157,7 +157,7 @@ def reproduce(out, *, quick: bool = False, workers=None, scheduler=None, progres
     from railgen.plots import plot_describing_functions
     from railgen import studies as S
     from railgen.studies.specs import geometry_from_spec
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.sl.statlin import statlin
 
     t0 = time.perf_counter()
     W = _Writer(out)
@@ -394,7 +394,7 @@ def vehicle_report(vehicle, out, geometry_spec: str, quick: bool = False, *, spe
     """
     from railgen import studies as S
     from railgen.plots import plot_tracked_modes, save_figure
-    from railgen.solvers.sweep import stability_sweep
+    from railgen.solvers.stability.sweep import stability_sweep
     from railgen.studies.specs import geometry_from_spec
 
     t0 = time.perf_counter()

@@ -1,7 +1,7 @@
 """The one way a solver result draws itself: by name, through the face's plotting module.
 
-Result objects of the solvers (:class:`railgen.solvers.statlin.StatlinResult`,
-:class:`railgen.solvers.sweep.StabilitySweep`, ...) keep a ``plot()`` convenience, but the solvers layer does not
+Result objects of the solvers (:class:`railgen.solvers.sl.statlin.StatlinResult`,
+:class:`railgen.solvers.stability.sweep.StabilitySweep`, ...) keep a ``plot()`` convenience, but the solvers layer does not
 import the face (:mod:`railgen.plots`): the layers contract forbids it.  :func:`face_plot` is the single, deliberate
 runtime call from a result object up to the face, by module name, as pandas' ``DataFrame.plot`` looks up its
 plotting backend module by name.  Every solver module draws through it; none imports :mod:`railgen.plots`.

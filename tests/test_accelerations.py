@@ -22,9 +22,9 @@ import numpy as np
 import pytest
 
 from railgen.models import load_model
-from railgen.solvers.simulate import simulate
+from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
-from railgen.solvers.statistics import remove_transient
+from railgen.solvers.simulation.statistics import remove_transient
 
 _spec = importlib.util.spec_from_file_location(
     "railgen_docs_accelerations", Path(__file__).resolve().parents[1] / "docs" / "scripts" / "accelerations.py")

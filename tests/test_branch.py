@@ -6,12 +6,12 @@ import pytest
 from scipy.optimize import root
 
 from railgen.models import load_model
-from railgen.solvers.covariance import stationary_covariance
-from railgen.solvers.describing import GAUSSIAN, DENSITIES, Density, register_density, speed_blend_weight
-from railgen.solvers.fixed_point import SLStatus, solve_fixed_point
-from railgen.solvers.stability import track_modes
-from railgen.solvers.statlin import StatisticalLinearization, statlin
-from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.simulation.covariance import stationary_covariance
+from railgen.solvers.sl.describing import GAUSSIAN, DENSITIES, Density, register_density, speed_blend_weight
+from railgen.solvers.sl.fixed_point import SLStatus, solve_fixed_point
+from railgen.solvers.modes import track_modes
+from railgen.solvers.sl.statlin import StatisticalLinearization, statlin
+from railgen.solvers.stability.sweep import stability_sweep
 
 HALF = load_model("sdp40_half_thesis")
 FULL = load_model("sdp40_full_thesis")
@@ -74,7 +74,7 @@ def test_the_critical_speed_is_where_direct_solves_change(branch):
 def test_lyapunov_cross_check_of_the_rms(branch):
     """At three speeds, the last within 2 mph below the critical speed, the frequency-domain SL on a grid that
     resolves the response (1e-3 to 100 Hz, 8001 points) and the SL whose variances come from the Lyapunov equation
-    of the state space (shaping filter, Pade delays: :mod:`railgen.solvers.covariance`) have the same fixed point.
+    of the state space (shaping filter, Pade delays: :mod:`railgen.solvers.simulation.covariance`) have the same fixed point.
 
     The thesis grid integrates 0.4-10 Hz on 50 points: at 40 mph its rms lie within a few per cent of the resolved
     ones (the band), but near the critical speed it does not resolve the lightly damped kinematic mode, whose
@@ -202,7 +202,7 @@ def test_a_registered_density_works_in_statlin_stability_and_studies():
     """The Gaussian registered under another name: its gains come by quadrature of (4.17), so the SL equals the
     closed-form Gaussian SL on the same geometry."""
     from railgen import studies as S
-    from railgen.solvers.simulate import linear_geometry_table
+    from railgen.solvers.simulation.simulate import linear_geometry_table
     name = "gaussian_by_quadrature"
     register_density(Density(name, GAUSSIAN.pdf, GAUSSIAN.half_width))
     try:
@@ -262,7 +262,7 @@ def test_a_crossing_past_the_jump_of_a_stable_fold_is_found():
     lands on after the jump at 74.1 mph.  The sweep reports that crossing; Brent's method on direct solves
     warm-started from it locates the same speed (the rightmost eigenvalue's real part through zero)."""
     from scipy.optimize import brentq
-    from railgen.solvers.stability import modes
+    from railgen.solvers.modes import modes
     case = {"delta_y_1": 0.05803516672546247, "delta_y_2": 0.4, "delta_y_3": 0.10464483327453694}
     sw = stability_sweep(HALF, np.arange(40.0, 111.0, 10.0), "heumann", "gaussian", parameters=case)
     assert any(f["stable"] for f in sw.folds)

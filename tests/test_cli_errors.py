@@ -75,14 +75,15 @@ def test_version():
 def test_every_figure_has_units_on_both_axes(tmp_path, monkeypatch):
     """Every axes railgen saves labels both axes with a unit in brackets ([-] for a pure number)."""
     import railgen.plots as P
+    import railgen.plots._figures as figures
     from railgen.models import load_model
     from railgen import studies as S
-    from railgen.solvers.simulate import linear_geometry_table
-    from railgen.solvers.statlin import statlin
-    from railgen.solvers.sweep import stability_sweep
+    from railgen.solvers.simulation.simulate import linear_geometry_table
+    from railgen.solvers.sl.statlin import statlin
+    from railgen.solvers.stability.sweep import stability_sweep
 
     seen = []
-    original = P._save
+    original = figures._save
 
     def checking_save(fig, folder, stem):
         for ax in fig.axes:
@@ -96,7 +97,7 @@ def test_every_figure_has_units_on_both_axes(tmp_path, monkeypatch):
         seen.append(stem)
         return original(fig, folder, stem)
 
-    monkeypatch.setattr(P, "_save", checking_save)
+    monkeypatch.setattr(figures, "_save", checking_save)   # every figure is saved through it
     half = load_model("sdp40_half_thesis")
     sw = S.speed_sweep(half, [50.0, 60.0, 70.0], "heumann", "trapezoidal", 6, "thesis", workers=1)
     sw.plot(tmp_path)

@@ -17,7 +17,7 @@ from scipy.optimize import linear_sum_assignment
 from railgen.derivation.description import builtin_description
 from railgen.derivation.generate import generate
 from railgen.models import load_model
-from railgen.solvers.simulate import linear_geometry_table
+from railgen.solvers.simulation.simulate import linear_geometry_table
 
 R = runpy.run_path(str(Path(__file__).with_name("coach_reference.py")))
 IN_PER_M = 1 / 0.0254

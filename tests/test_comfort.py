@@ -1,11 +1,11 @@
-"""EN 12299 weightings and comfort index, Sperling's Wz (solvers/comfort.py, SI units)."""
+"""EN 12299 weightings and comfort index, Sperling's Wz (solvers/standards/comfort.py, SI units)."""
 import math
 
 import numpy as np
 import pytest
 from scipy import signal, stats
 
-from railgen.solvers.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, mean_comfort_index,
+from railgen.solvers.standards.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, mean_comfort_index,
                                      sperling_from_psd, sperling_from_trace, sperling_weighting, weighted_rms_from_psd,
                                      weighted_rms_from_trace, weighting_response, weighting_sos)
 

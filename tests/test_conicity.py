@@ -1,4 +1,4 @@
-"""EN 15302 equivalent conicity (solvers/conicity.py) and ``railgen conicity``.
+"""EN 15302 equivalent conicity (solvers/contact/conicity.py) and ``railgen conicity``.
 
 References: the Annex F reference conicities and tolerance bands ``ben_E1..E9`` and the Annex E Delta r functions
 ``dr_ce_E1..E9`` (Criogenox's public data, tests/data/en15302); closed form of a cone.
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from railgen.cli import main
-from railgen.solvers.conicity import DEFAULT_AMPLITUDES_MM, conicity_report, equivalent_conicity
-from railgen.solvers.profile_contact import ProfileError, profile_from_points
+from railgen.solvers.contact.conicity import DEFAULT_AMPLITUDES_MM, conicity_report, equivalent_conicity
+from railgen.solvers.contact.profile_contact import ProfileError, profile_from_points
 
 _EN = runpy.run_path(str(Path(__file__).with_name("en15302_reference.py")))
 REF, GRIDS, CASES, needs_ref = _EN["REF"], _EN["GRIDS"], _EN["CASES"], _EN["needs_ref"]

@@ -1,5 +1,5 @@
-"""Continuation of fixed-point branches on problems with known answers (railgen.solvers.continuation and the
-critical speed of railgen.solvers.sweep), independent of any vehicle.
+"""Continuation of fixed-point branches on problems with known answers (railgen.solvers.sl.continuation and the
+critical speed of railgen.solvers.stability.sweep), independent of any vehicle.
 
 A one-dimensional fixed-point problem sigma = S(sigma; V), with x = log sigma and F(x, V) = log S - x written so
 that its fixed points lie on a chosen curve V = g(x) (F = (V - g(x)) / c):
@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railgen.solvers import sweep as SW
-from railgen.solvers.continuation import BranchEnd, follow_branch
+from railgen.solvers.stability import sweep as SW
+from railgen.solvers.sl.continuation import BranchEnd, follow_branch
 
 X0 = np.log(0.1)
 

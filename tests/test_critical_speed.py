@@ -1,4 +1,4 @@
-"""The critical speed wherever the SL branch loses its stability (railgen.solvers.sweep).
+"""The critical speed wherever the SL branch loses its stability (railgen.solvers.stability.sweep).
 
 Wherever the branch goes from stable to unstable there is a critical speed: the first loss of stability, located by
 root finding on the rightmost eigenvalue's real part (a crossing) or at a fold whose jump lands on an unstable
@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 from railgen.models import load_model
-from railgen.solvers import sweep as SW
-from railgen.solvers.continuation import BranchPoint
-from railgen.solvers.stability import track_modes
+from railgen.solvers.stability import sweep as SW
+from railgen.solvers.sl.continuation import BranchPoint
+from railgen.solvers.modes import track_modes
 
 HALF = load_model("sdp40_half_thesis")
 SPEEDS = list(np.arange(50.0, 130.1, 5.0))

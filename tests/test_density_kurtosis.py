@@ -12,7 +12,7 @@ import pytest
 from scipy import integrate
 
 from railgen.models import load_model
-from railgen.solvers.describing import trapezoid_shape, trapezoidal_density
+from railgen.solvers.sl.describing import trapezoid_shape, trapezoidal_density
 from railgen.studies.specs import geometry_from_spec
 
 _spec = importlib.util.spec_from_file_location(

@@ -6,10 +6,10 @@ import pytest
 from railgen.derivation.description import default_description
 from railgen.derivation.generate import generate
 from railgen.models import load_model
-from railgen.solvers.covariance import stationary_covariance
-from railgen.solvers.element_sl import ElementStatisticalLinearization
-from railgen.solvers.gaussian_gains import gaussian_expectation
-from railgen.solvers.statlin import statlin
+from railgen.solvers.simulation.covariance import stationary_covariance
+from railgen.solvers.sl.element_sl import ElementStatisticalLinearization
+from railgen.solvers.sl.gaussian_gains import gaussian_expectation
+from railgen.solvers.sl.statlin import statlin
 from railgen.studies.specs import geometry_from_spec
 
 THESIS = load_model("sdp40_half_thesis")
@@ -218,7 +218,7 @@ def test_mean_response_of_an_asymmetric_geometry_tends_to_the_static_equilibrium
     The excursion's Gaussian (rms 1e-4 in) is then far narrower than the table's knot spacing (0.01 in): the rule
     adds nodes between the knots."""
     import dataclasses
-    from railgen.solvers.track import track_class
+    from railgen.solvers.simulation.track import track_class
     geometry = _diameter_difference(HEUMANN, 0.01)
     smooth = dataclasses.replace(track_class(6), A_a=track_class(6).A_a * 1e-6)
     linear = _linear_suspension(THESIS)

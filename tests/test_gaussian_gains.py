@@ -1,4 +1,4 @@
-"""Equivalent gains of multi-input elements under jointly Gaussian inputs (solvers/gaussian_gains.py), against
+"""Equivalent gains of multi-input elements under jointly Gaussian inputs (solvers/sl/gaussian_gains.py), against
 closed forms and one-dimensional reductions computed with adaptive quadrature."""
 import casadi as ca
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 from scipy import integrate
 from scipy.special import erfc
 
-from railgen.solvers.gaussian_gains import GaussianGain, gauss_hermite_rule, gaussian_expectation
+from railgen.solvers.sl.gaussian_gains import GaussianGain, gauss_hermite_rule, gaussian_expectation
 
 # correlated inputs (y, psi) with nonzero means
 MU = np.array([0.3, -0.4])

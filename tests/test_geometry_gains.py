@@ -7,9 +7,9 @@ from scipy import integrate
 from railgen.derivation import symbols as S
 from railgen.derivation.levels import named_definitions
 from railgen.models import load_model
-from railgen.solvers.geometry_gains import describing_table
-from railgen.solvers.simulate import linear_geometry_table
-from railgen.solvers.statlin import statlin
+from railgen.solvers.sl.geometry_gains import describing_table
+from railgen.solvers.simulation.simulate import linear_geometry_table
+from railgen.solvers.sl.statlin import statlin
 
 MODEL = load_model("sdp40_half_thesis")
 A = dict(zip(MODEL.parameter_names, MODEL.parameters()))["a"]

@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 
 from railgen.models import load_model
-from railgen.solvers import geometry_recovery as gr
-from railgen.solvers.geometry_gains import describing_table, geometry_function_values
-from railgen.solvers.simulate import linear_geometry_table
+from railgen.solvers.sl import geometry_recovery as gr
+from railgen.solvers.sl.geometry_gains import describing_table, geometry_function_values
+from railgen.solvers.simulation.simulate import linear_geometry_table
 from railgen.studies.specs import geometry_from_spec
-from railgen.solvers.wheel_rail_gains import GAIN_COLUMNS, geometry_gains
+from railgen.solvers.sl.wheel_rail_gains import GAIN_COLUMNS, geometry_gains
 
 MODEL = load_model("sdp40_half_thesis")
 P = dict(zip(MODEL.parameter_names, MODEL.parameters()))

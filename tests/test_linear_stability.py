@@ -1,4 +1,4 @@
-"""Linear stability (``railgen stability --linear``, :func:`railgen.solvers.linear_stability.linear_stability`) against
+"""Linear stability (``railgen stability --linear``, :func:`railgen.solvers.stability.linear_stability.linear_stability`) against
 independent references, and the SL at a vanishing track amplitude tending to it.
 
 * The SDP40 at the ``conical`` level (its description with the constants of a cone): the eigenvalues of Appendix B.2,
@@ -23,8 +23,8 @@ from railgen.cli import main
 from railgen.derivation.description import parse_description
 from railgen.derivation.generate import generate
 from railgen.models import builtin_description_raw, load_model
-from railgen.solvers.linear_stability import linear_stability
-from railgen.solvers.simulate import linear_geometry_table
+from railgen.solvers.stability.linear_stability import linear_stability
+from railgen.solvers.simulation.simulate import linear_geometry_table
 
 HERE = Path(__file__).parent
 SEED = runpy.run_path(str(HERE / "seed_vehicle_equations.py"))
@@ -145,7 +145,7 @@ def test_kinematic_index_of_klingels_motion_and_of_a_sliding_one():
     """Klingel's free wheelset rolls without lateral creep: y' = V psi, so a mode s with psi = s y / V has index 0;
     a lateral motion without yaw slides (index 1); the index does not care how the energy is shared."""
     from railgen.contract import StateRole
-    from railgen.solvers.stability import kinematic_index
+    from railgen.solvers.modes import kinematic_index
     roles = [StateRole("wheelset", "lateral", 1), StateRole("wheelset", "yaw", 1), StateRole("truck", "lateral", 1)]
     V, s = 1200.0, complex(-0.3, 25.0)
     assert kinematic_index([1.0, s / V, 50.0], s, roles, V) == pytest.approx(0.0, abs=1e-15)

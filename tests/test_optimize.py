@@ -6,8 +6,8 @@ import pytest
 
 from railgen.cli import main
 from railgen.models import load_model
-from railgen.solvers.optimize import OptimizationStatus, OutputConstraint, optimize
-from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.design.optimize import OptimizationStatus, OutputConstraint, optimize
+from railgen.solvers.stability.sweep import stability_sweep
 
 MODEL = load_model("sdp40_half_thesis")
 CLEARANCES = ["delta_y_1", "delta_y_2", "delta_y_3"]
@@ -108,7 +108,7 @@ def test_weighted_rms_over_two_speeds_against_a_scan():
     weights = {"acceleration_rms_g:carbody": 1.0, "lateral_stroke_1": 1.0}
     r = optimize(MODEL, ["csy"], bounds, objective="rms", speed_mph=[40.0, 60.0], rms_weights=weights)
     assert r.converged, r.message
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.sl.statlin import statlin
 
     def objective(c):
         total = 0.0

@@ -111,7 +111,7 @@ def test_an_edited_description_file_makes_its_model_stale(tmp_path, monkeypatch,
 
 def test_no_other_vehicles_geometry_is_taken_silently(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("RAILGEN_CACHE", str(tmp_path))
-    from railgen.solvers.statlin import linearization
+    from railgen.solvers.sl.statlin import linearization
     coach = load_model("coach_half_thesis")
     # the Appendix D tables (and the geometry recovered from them) are the SDP40's wheels
     with pytest.raises(ValueError, match="Appendix D gain tables"):
@@ -133,8 +133,8 @@ def test_leaving_the_table_is_an_error_in_the_runs_units(capsys):
 
 def test_a_geometry_csv_says_its_units(tmp_path, capsys):
     from railgen.geometry import GeometryTableError
-    from railgen.solvers.contact_tables import read_geometry_csv, write_geometry_csv
-    from railgen.solvers.simulate import linear_geometry_table
+    from railgen.solvers.contact.contact_tables import read_geometry_csv, write_geometry_csv
+    from railgen.solvers.simulation.simulate import linear_geometry_table
     m = load_model("sdp40_half_thesis")
     rows = linear_geometry_table(m, 0.1, 0.0, 0.1)
     bad = tmp_path / "bad.csv"
@@ -166,12 +166,28 @@ def test_below_a_gain_table_the_sl_says_so(capsys):
     assert d["status"] == "unstable" and d["rms"]["excursion_1"] < 1e-4
 
 
+def test_a_neutral_mode_is_not_stable_whatever_the_sign_of_its_round_off():
+    """A free mass (no stiffness: a dead band inside its clearance) has a zero eigenvalue; its computed real part is
+    round-off of either sign, and the system is not asymptotically stable either way (the status above hinged on
+    that sign: +8e-14 gave unstable, -1e-14 would have said stable)."""
+    from railgen.solvers.modes import asymptotically_stable, modes
+    M, C = np.diag([1.0, 2.0]), np.array([[0.3, -0.1], [-0.1, 0.4]])
+    K_free = np.array([[0.0, 0.0], [0.0, 5.0]])               # the first coordinate free: lambda = 0 exactly
+    for eps in (-1e-14, 0.0, 1e-14):
+        lam = np.append(modes(M, C, K_free)["eigenvalues"], eps)
+        assert not asymptotically_stable(lam), eps
+    assert asymptotically_stable(modes(M, C, np.array([[2.0, 0.0], [0.0, 5.0]]))["eigenvalues"])
+    # a slow but genuine decay, well above round-off of the spectrum, is stable
+    assert asymptotically_stable(np.array([-1e-6 + 0j, -3.0 + 40j, -3.0 - 40j]))
+    assert not asymptotically_stable(np.array([1e-6 + 0j, -3.0 + 40j]))
+
+
 def test_the_sl_on_a_vanishing_track_tends_to_the_linear_model():
     """The coach on its own wheels: the SL on the describing functions of its geometry at a vanishing track has the
     eigenvalues of the model linearized at rest, to the table's resolution (the describing functions' slopes at zero
     are differences of the tabulated compositions, the rhs's are of the tabulated primitives: O(h^2) apart)."""
-    from railgen.solvers.linear_stability import linear_stability
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.stability.linear_stability import linear_stability
+    from railgen.solvers.sl.statlin import statlin
     from railgen.studies.specs import geometry_from_spec
     m = load_model("coach_half_thesis")
     g, _ = geometry_from_spec(m, "pair:RUIC519A,SUIC519A")

@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from railgen.models import load_model
-from railgen.solvers.contact_tables import read_rsgeo
-from railgen.solvers.linear_stability import linear_stability
+from railgen.solvers.contact.contact_tables import read_rsgeo
+from railgen.solvers.stability.linear_stability import linear_stability
 from railgen.studies.specs import geometry_from_spec
 
 DATA = Path(__file__).with_name("data") / "dytsi"

@@ -20,11 +20,11 @@ from scipy.optimize import brentq
 from railgen.derivation.generate import generate
 from railgen.derivation.description import parse_description
 from railgen.models import load_model
-from railgen.solvers.hunting import RampOutcome, ramp_bifurcation
-from railgen.solvers.periodic import OrbitBranchEnd, OrbitStatus, PeriodMap, continue_orbits, shoot
-from railgen.solvers.simulate import linear_geometry_table, simulate
+from railgen.solvers.stability.hunting import RampOutcome, ramp_bifurcation
+from railgen.solvers.stability.periodic import OrbitBranchEnd, OrbitStatus, PeriodMap, continue_orbits, shoot
+from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
 from railgen.studies.specs import geometry_from_spec
-from railgen.solvers.track import MPH
+from railgen.solvers.simulation.track import MPH
 
 _CACHE = {}
 K, DELTA = 14400.0, 0.18756          # the first primary lateral spring [lb/in] and its clearance [in]

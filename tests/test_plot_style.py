@@ -47,7 +47,7 @@ def test_plot_functions_draw_into_given_axes_and_return_them():
     import matplotlib.pyplot as plt
     import railgen.plots as P
     from railgen.models import load_model
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.sl.statlin import statlin
     model = load_model("sdp40_half_thesis")
     res = statlin(model, speed_mph=30.0)
     fig, ax = plt.subplots()

@@ -267,7 +267,7 @@ def polach_model(tmp_path_factory):
 
 
 def test_generated_polach_model(polach_model):
-    from railgen.solvers.simulate import linear_geometry_table, simulate
+    from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
     m = polach_model
     assert m.manifest["creep_law"] == "polach" and m.manifest["level"] == "general"
     p = dict(zip(m.parameter_names, m.parameters()))
@@ -292,7 +292,7 @@ def test_generated_polach_model(polach_model):
 def _flat_table(m):
     """A linear-profile table with zero contact angle at the centre (delta0 = 0) and no geometric roll (phi = 0),
     so that the centred wheelset's creepages are the plain ones, xi_y = ydot / V (no roll-rate term r phi')."""
-    from railgen.solvers.simulate import linear_geometry_table
+    from railgen.solvers.simulation.simulate import linear_geometry_table
     table = np.array(linear_geometry_table(m, 0.1, 2.5, 0.04, delta0=0.0), dtype=float)
     table[:, 4] = 0.0                                         # columns r_L, r_R, delta_L, delta_R, phi
     return table

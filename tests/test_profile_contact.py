@@ -1,4 +1,4 @@
-"""Wheel/rail contact geometry from profile curves (solvers/profile_contact.py).
+"""Wheel/rail contact geometry from profile curves (solvers/contact/profile_contact.py).
 
 References: the EN 15302 (2008+A1:2010) Annex E rolling-radius differences ``dr_ce_E1..E9`` (Criogenox's public
 data, tests/data/en15302), computed independently of this code, and closed forms (a cone on a circular rail).
@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railgen.solvers.profile_contact import (MM_PER_IN, ProfileError, bundled_profiles, contact_geometry,
+from railgen.solvers.contact.profile_contact import (MM_PER_IN, ProfileError, bundled_profiles, contact_geometry,
                                              contact_range, geometry_table, profile_from_points, read_profile)
 
 _EN = runpy.run_path(str(Path(__file__).with_name("en15302_reference.py")))

@@ -1,11 +1,11 @@
-"""Ride comfort of a railgen vehicle (solvers/ride_comfort.py): the SL's analytical indices against simulation where
+"""Ride comfort of a railgen vehicle (solvers/standards/ride_comfort.py): the SL's analytical indices against simulation where
 the SL is exact, the PSD route's 5-s block model against long Gaussian traces, and bad input.
 
 1. A linear vehicle: the SDP40 full carbody with every suspension element linear (tests/conftest.py's
    ``linear_suspension_raw``) at the ``linear_profile`` level on a linear profile (as tests/test_simulation.py).
    The SL of a linear system is its exact linear response, so the SL's Wd rms, N_MV (lateral) and Wz at the
    carbody centre and above both trucks must lie inside the simulation's confidence intervals (12 seeds of 100 s
-   per speed, 40 and 60 mph; intervals of :func:`railgen.solvers.ride_comfort.comfort_from_traces` at a level that
+   per speed, 40 and 60 mph; intervals of :func:`railgen.solvers.standards.ride_comfort.comfort_from_traces` at a level that
    holds for all 18 comparisons together with 90 % confidence, Bonferroni).  The track is class 6 with a quarter of
    its alignment amplitude parameter (half the rms): at class 6 the linear wheelsets' excursions (rms 0.21-0.24 in)
    leave the +-1 in geometry table on some seeds; the system being linear, the indices are those of class 6 scaled
@@ -27,13 +27,13 @@ import pytest
 from railgen.derivation.description import parse_description
 from railgen.derivation.generate import generate
 from railgen.models import load_model
-from railgen.solvers import ride_comfort as rc
-from railgen.solvers.sl_response import coordinate_response
-from railgen.solvers.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, sperling_from_psd,
+from railgen.solvers.standards import ride_comfort as rc
+from railgen.solvers.sl.sl_response import coordinate_response
+from railgen.solvers.standards.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, sperling_from_psd,
                                      weight_trace, weighted_rms_from_psd)
-from railgen.solvers.simulate import linear_geometry_table, simulate
-from railgen.solvers.statlin import statlin
-from railgen.solvers.track import track_class
+from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
+from railgen.solvers.sl.statlin import statlin
+from railgen.solvers.simulation.track import track_class
 
 PROFILE = {"lambda": 0.1, "Delta": 2.5, "a1": 0.04}
 SPEEDS = (40.0, 60.0)

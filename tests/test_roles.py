@@ -13,8 +13,8 @@ from railgen.models import load_model
 from railgen.studies.specs import geometry_from_spec
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKED = sorted((ROOT / "solvers").glob("*.py")) + sorted((ROOT / "railgen" / "studies").glob("*.py")) \
-    + [ROOT / "railgen" / "plots.py"]
+CHECKED = sorted((ROOT / "solvers").rglob("*.py")) + sorted((ROOT / "railgen" / "studies").glob("*.py")) \
+    + sorted((ROOT / "railgen" / "plots").glob("*.py"))
 #: prefixes of the SDP40's state and parameter names with an index appended (y_w1, kpy_3, psi_b2, ...)
 PREFIXES = ("y_w", "psi_w", "y_t", "psi_t", "phi_t", "psi_b", "y_c", "psi_c", "phi_c", "kpy", "kpsi", "delta_y",
             "delta_psi", "delta0", "Tcp")
@@ -22,9 +22,9 @@ PREFIXES = ("y_w", "psi_w", "y_t", "psi_t", "phi_t", "psi_b", "y_c", "psi_c", "p
 
 #: string literals that equal a vehicle name by coincidence (file, literal): not lookups into a model
 ALLOWED = {
-    ("solvers/profile_contact.py", '"L"'): "the left wheel/rail side of a contact table",
-    ("solvers/geometry_recovery.py", '"r0"'): "a field of RecoveredGeometry.to_dict() (its attribute r0)",
-    ("solvers/geometry_recovery.py", '"delta0"'): "a field of RecoveredGeometry.to_dict() (its attribute delta0)",
+    ("solvers/contact/profile_contact.py", '"L"'): "the left wheel/rail side of a contact table",
+    ("solvers/sl/geometry_recovery.py", '"r0"'): "a field of RecoveredGeometry.to_dict() (its attribute r0)",
+    ("solvers/sl/geometry_recovery.py", '"delta0"'): "a field of RecoveredGeometry.to_dict() (its attribute delta0)",
 }
 
 
@@ -155,7 +155,7 @@ def test_coach_stability_sweep_finds_a_critical_speed(carbody):
 
 
 def test_sdp40_mode_names_unchanged():
-    from railgen.solvers.stability import dof_groups
+    from railgen.solvers.modes import dof_groups
     m = load_model("sdp40_full_thesis")
     groups = dof_groups(m.coordinate_roles)
     by = dict(zip(m.coordinates, groups))

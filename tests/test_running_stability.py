@@ -1,4 +1,4 @@
-"""EN 14363 running stability: sliding rms, band pass f0 +- 2 Hz, limits (solvers/running_stability.py, SI units)."""
+"""EN 14363 running stability: sliding rms, band pass f0 +- 2 Hz, limits (solvers/standards/running_stability.py, SI units)."""
 import json
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from railgen.solvers.running_stability import (RunningStabilityStatus, StabilityQuantity,
+from railgen.solvers.standards.running_stability import (RunningStabilityStatus, StabilityQuantity,
                                                bogie_acceleration_rms_limit, estimate_instability_frequency,
                                                running_stability, sliding_rms, stability_bandpass_sos,
                                                track_shifting_force_rms_limit)
@@ -144,8 +144,8 @@ def test_the_simplified_criterion_on_the_sdp40_simulation():
     mph well below it passes.  The bogie mass of the limit is the truck frame's and its three wheelsets' masses
     (Appendix C: Mt + 3 Mw, in lb s^2/in), converted to tonnes."""
     from railgen.models import load_model
-    from railgen.solvers.running_stability import KG_PER_LBF_S2_PER_IN, simulation_running_stability
-    from railgen.solvers.simulate import simulate
+    from railgen.solvers.standards.running_stability import KG_PER_LBF_S2_PER_IN, simulation_running_stability
+    from railgen.solvers.simulation.simulate import simulate
     from railgen.studies.specs import geometry_from_spec
     m = load_model("sdp40_half_thesis")
     g, _ = geometry_from_spec(m, "heumann")
@@ -162,7 +162,7 @@ def test_spectral_route_equals_the_trace_route_on_a_gaussian_signal():
     """A stationary Gaussian signal of known PSD (a resonance at 4 Hz on a floor), synthesized over 2000 s: the
     mean of the sliding rms of its band-passed trace equals the rms that bandpassed_rms_from_psd integrates from
     the PSD, within 2 % (the spread of 400-odd 100 m windows' mean)."""
-    from railgen.solvers.running_stability import bandpassed_rms_from_psd, running_stability
+    from railgen.solvers.standards.running_stability import bandpassed_rms_from_psd, running_stability
     fs, T, f0 = 200.0, 2000.0, 4.0
     f = np.fft.rfftfreq(int(fs * T), 1 / fs)
     S = 0.02 + 1.0 / (1.0 + ((f - f0) / 0.5) ** 2)                  # one-sided [(m/s^2)^2/Hz]
@@ -183,8 +183,8 @@ def test_sl_route_on_the_sdp40():
     """From the SL at 40 and 60 mph (Heumann geometry): stationary, both well below the limit of the same bogie
     mass as the simulation route; the band is centred on the truck acceleration spectrum's peak."""
     from railgen.models import load_model
-    from railgen.solvers.running_stability import sl_running_stability
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.standards.running_stability import sl_running_stability
+    from railgen.solvers.sl.statlin import statlin
     from railgen.studies.specs import geometry_from_spec
     m = load_model("sdp40_half_thesis")
     g, _ = geometry_from_spec(m, "heumann")

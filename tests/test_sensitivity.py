@@ -5,9 +5,9 @@ import pytest
 from scipy.optimize import brentq
 
 from railgen.models import load_model
-from railgen.solvers.sensitivity import critical_speed_sensitivity, sl_sensitivity
-from railgen.solvers.stability import least_damped_mode, modes
-from railgen.solvers.statlin import StatisticalLinearization
+from railgen.solvers.design.sensitivity import critical_speed_sensitivity, sl_sensitivity
+from railgen.solvers.modes import least_damped_mode, modes
+from railgen.solvers.sl.statlin import StatisticalLinearization
 
 MODEL = load_model("sdp40_half_thesis")
 NAMES = MODEL.parameter_names
@@ -38,7 +38,7 @@ def test_every_derivative_at_60_mph_equals_differences_of_full_solves(pdf):
     within 1e-3 relative (measured: 2.5e-4 at worst), or within 1e-4 in the normalized sensitivity p/y dy/dp where
     the derivative is that small."""
     import dataclasses
-    from railgen.solvers.track import track_class
+    from railgen.solvers.simulation.track import track_class
     sl, y0 = _solve(pdf, 60.0)
     n = len(sl.z_names)
     sens = sl_sensitivity(sl, y0[:n])

@@ -5,10 +5,10 @@ import pytest
 from railgen.derivation.generate import generate
 from railgen.derivation.description import parse_description
 from railgen.models import load_model
-from railgen.solvers.covariance import stationary_covariance
-from railgen.solvers.simulate import linear_geometry_table, simulate
-from railgen.solvers.statistics import trace_statistics
-from railgen.solvers.track import MPH, track_class
+from railgen.solvers.simulation.covariance import stationary_covariance
+from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
+from railgen.solvers.simulation.statistics import trace_statistics
+from railgen.solvers.simulation.track import MPH, track_class
 
 
 @pytest.fixture

@@ -35,7 +35,7 @@ def test_sphinx_build_has_no_warnings(tmp_path):
     for name in ("railgen.statlin", "railgen.stability_sweep", "railgen.simulate", "railgen.load_model"):
         assert f'id="{name}"' in api, name
     assert "Parameters" in api and "Returns" in api   # numpydoc sections rendered, not left as raw text
-    assert 'id="railgen.solvers.statlin.statlin"' in (out / "api" / "statlin.html").read_text()
+    assert 'id="railgen.solvers.sl.statlin.statlin"' in (out / "api" / "statlin.html").read_text()
     assert 'id="module-railgen.models"' in (out / "api" / "models.html").read_text()
     for page in ("readme", "tutorial_assumptions", "tutorial_new_vehicle", "tutorial_studies", "stability",
                  "nonlinear_critical_speed", "accelerations", "density_blend"):

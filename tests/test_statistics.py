@@ -1,7 +1,7 @@
 """Trace statistics: the confidence intervals cover the truth as often as they claim (on an AR(1) process)."""
 import numpy as np
 
-from railgen.solvers.statistics import psd, run_test, thesis_intervals, trace_statistics
+from railgen.solvers.simulation.statistics import psd, run_test, thesis_intervals, trace_statistics
 
 
 def _ar1(n, phi, rng):

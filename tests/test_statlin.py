@@ -6,13 +6,13 @@ import pytest
 
 from railgen.cli import main
 from railgen.models import load_model
-from railgen.solvers.covariance import stationary_covariance
-from railgen.solvers.describing import (biased_coulomb_gain, biased_deadband_gain, biased_hardening_gain,
+from railgen.solvers.simulation.covariance import stationary_covariance
+from railgen.solvers.sl.describing import (biased_coulomb_gain, biased_deadband_gain, biased_hardening_gain,
                                         coulomb_gain, deadband_force, deadband_gain, describing_gain,
                                         hardening_force, hardening_gain)
-from railgen.solvers.statlin import StatisticalLinearization, statlin
-from railgen.solvers.track import alignment_psd, alignment_variance, track_class
-from railgen.solvers.wheel_rail_gains import geometry_gains
+from railgen.solvers.sl.statlin import StatisticalLinearization, statlin
+from railgen.solvers.simulation.track import alignment_psd, alignment_variance, track_class
+from railgen.solvers.sl.wheel_rail_gains import geometry_gains
 
 MODEL = load_model("sdp40_half_thesis")
 # Tables 5.1, 5.2 of the seed, Gaussian SL row (visible numbers): excursions #1-3, lateral primary strokes #1-3
@@ -219,7 +219,7 @@ def test_stability_text_names_the_critical_mode(capsys):
 def test_solvers_do_not_import_sympy():
     import subprocess
     import sys
-    code = ("import sys; from railgen.models import load_model; from railgen.solvers.statlin import statlin; "
+    code = ("import sys; from railgen.models import load_model; from railgen.solvers.sl.statlin import statlin; "
             "statlin(load_model('sdp40_half_thesis'), speed_mph=40, grid='thesis'); print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
@@ -227,7 +227,7 @@ def test_solvers_do_not_import_sympy():
 
 def test_trapezoidal_deadband_closed_form_against_quadrature_and_the_print():
     """(5.6) with the denominator b^2 + d^2 is the quadrature of (5.5); the printed b^2 - d^2 is not."""
-    from railgen.solvers.describing import trapezoidal_deadband_gain, trapezoidal_density
+    from railgen.solvers.sl.describing import trapezoidal_deadband_gain, trapezoidal_density
     k, d = 14400.0, 0.18756
     for sigma in (0.05, 0.1, 0.12, 0.2, 0.4, 1.0):
         quad = describing_gain(lambda x: deadband_force(x, k, d), sigma, trapezoidal_density(d), kinks=[d])
@@ -240,7 +240,7 @@ def test_trapezoidal_deadband_closed_form_against_quadrature_and_the_print():
 
 def test_trapezoidal_density_cases_of_figure_5_12():
     from scipy.integrate import quad
-    from railgen.solvers.describing import trapezoid_shape, trapezoidal_density
+    from railgen.solvers.sl.describing import trapezoid_shape, trapezoidal_density
     d = 0.18756
     dens = trapezoidal_density(d)
     for sigma, case in ((0.05, (0.0, np.sqrt(6) * 0.05)), (d / np.sqrt(6), (0.0, d)), (d / np.sqrt(3), (d, d))):
@@ -265,7 +265,7 @@ def test_result_objects_have_grids_plots_and_spectra(tmp_path):
     ax = res.plot()
     ax.figure.savefig(tmp_path / "psd.png")
     assert (tmp_path / "psd.png").stat().st_size > 1000
-    from railgen.solvers.sweep import stability_sweep
+    from railgen.solvers.stability.sweep import stability_sweep
     sw = stability_sweep(MODEL, [40, 50, 60, 70, 80], grid="thesis")
     ds = sw.to_xarray()
     assert ds["damping_ratio"].shape == (5,) and list(ds["status"].values[:2]) == ["stable", "stable"]

@@ -9,11 +9,11 @@ import pytest
 from railgen.models import load_model
 from railgen import studies as S
 from railgen.solvers.parallel import SchedulerError, run_cases
-from railgen.solvers.simulate import linear_geometry_table, simulate
-from railgen.solvers.statistics import trace_statistics
-from railgen.solvers.statlin import statlin
-from railgen.solvers.sweep import stability_sweep
-from railgen.solvers.track import track_class
+from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
+from railgen.solvers.simulation.statistics import trace_statistics
+from railgen.solvers.sl.statlin import statlin
+from railgen.solvers.stability.sweep import stability_sweep
+from railgen.solvers.simulation.track import track_class
 
 HALF = load_model("sdp40_half_thesis")
 FULL = load_model("sdp40_full_thesis")
@@ -45,7 +45,7 @@ def test_profile_comparison_critical_speeds():
     ref = stability_sweep(HALF, [80.0, 90.0, 100.0], profile="new_aar", pdf="trapezoidal", grid="thesis")
     assert st.summary[0]["critical_speed_mph"] == pytest.approx(ref.critical_speed_mph)
     lam = st.curves["effective_conicity"]["new_aar"]
-    from railgen.solvers.wheel_rail_gains import geometry_gains
+    from railgen.solvers.sl.wheel_rail_gains import geometry_gains
     t = geometry_gains("new_aar", "trapezoidal")
     assert np.array_equal(lam["lambda"], t.gains[:, 0])
 
@@ -156,7 +156,7 @@ def test_levels_study_against_direct_simulation_and_eigenvalues(tmp_path):
     g = linear_geometry_table(small, 0.05, 0.6, 0.012)
     from scipy.optimize import brentq
 
-    from railgen.solvers.hunting import hunting_speed
+    from railgen.solvers.stability.hunting import hunting_speed
     h = hunting_speed(small, g, [20.0, 60.0, 100.0])
     assert next(x for x in st.summary if x["level"] == "small_angle")["hunting_speed_mph"] == h.hunting_speed_mph
     sim = simulate(small, g, 40.0, 6, 6.0, 0, save_every=1)

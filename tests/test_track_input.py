@@ -6,8 +6,8 @@ from scipy import integrate
 
 from railgen.cli import main
 from railgen.models import load_model
-from railgen.solvers.statlin import StatisticalLinearization, statlin
-from railgen.solvers.track import MPH, track_class, track_input
+from railgen.solvers.sl.statlin import StatisticalLinearization, statlin
+from railgen.solvers.simulation.track import MPH, track_class, track_input
 
 MODEL = load_model("sdp40_half_thesis")
 M_PER_IN = 0.0254
@@ -52,7 +52,7 @@ def test_erri_high_is_rougher_than_low_in_the_sl():
 def test_psd_table_of_the_erri_spectrum_gives_the_same_sl(tmp_path):
     """A PSD table written from erri:high (wavenumber in rad/m, 400 log points) read back as psd:FILE gives the
     same SL rms within 1e-3 (the table is interpolated log-log)."""
-    from railgen.solvers.track_spectra import erri_spectrum
+    from railgen.solvers.simulation.track_spectra import erri_spectrum
     Om = np.logspace(-3, 2, 400)
     S = erri_spectrum("high").spatial_psd(Om)
     path = tmp_path / "erri_high.csv"

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from railgen.models import load_model
-from railgen.solvers.running_stability import (N_PER_LBF, simulation_running_stability, track_shifting_force_rms_limit,
+from railgen.solvers.standards.running_stability import (N_PER_LBF, simulation_running_stability, track_shifting_force_rms_limit,
                                                track_shifting_forces)
-from railgen.solvers.simulate import simulate
+from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
 
 
@@ -103,9 +103,9 @@ def test_sl_sum_y_equals_the_generated_forces_linearized_on_a_linear_geometry():
     at 60 mph on the Heumann geometry lies between its 40 mph value and the limit."""
     import casadi as ca
 
-    from railgen.solvers.running_stability import sl_running_stability, sl_track_shifting_force_psd
-    from railgen.solvers.sl_response import coordinate_response
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.standards.running_stability import sl_running_stability, sl_track_shifting_force_psd
+    from railgen.solvers.sl.sl_response import coordinate_response
+    from railgen.solvers.sl.statlin import statlin
     m = load_model("sdp40_half_thesis")
     g = geometry_from_spec(m, "conical:0.05")[0]
     res = statlin(m, speed_mph=40.0, geometry=g, grid="dense")

@@ -1,9 +1,9 @@
-"""ERRI B176 spectra, PSD tables, measured track files and synthesis (solvers/track_spectra.py, SI units)."""
+"""ERRI B176 spectra, PSD tables, measured track files and synthesis (solvers/simulation/track_spectra.py, SI units)."""
 import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from railgen.solvers.track_spectra import (erri_parameters, erri_spectrum, measured_track, psd_table_spectrum,
+from railgen.solvers.simulation.track_spectra import (erri_parameters, erri_spectrum, measured_track, psd_table_spectrum,
                                            synthesize)
 
 BAND = (0.5, 50.0)                                  # wavelengths [m] of the band-pass checks

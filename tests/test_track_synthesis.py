@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import integrate, signal, stats
 
-from railgen.solvers.track import spatial_psd, synthesize_alignment, track_class
+from railgen.solvers.simulation.track import spatial_psd, synthesize_alignment, track_class
 
 
 @pytest.mark.parametrize("number", [4, 6])
@@ -52,7 +52,7 @@ def test_same_seed_same_numbers_and_longer_runs_extend():
 def test_each_axle_sees_the_same_realization_delayed():
     """The trailing axle's input is the leading axle's, tau later: their cross-correlation peaks at the delay with
     correlation ~1 (independent noise per axle would give ~0)."""
-    from railgen.solvers.track import axle_inputs
+    from railgen.solvers.simulation.track import axle_inputs
     r = synthesize_alignment(30000, 0.1, track_class(6), seed=5)
     V, tau = 60 * 17.6, np.array([0.0, 0.0772, 0.1574])
     t = np.arange(0, 25, 0.002)

@@ -13,7 +13,7 @@ state (exact for that state: the rows of y_tN'' and y_c'' do not depend on the t
 friction, whose stick/slip the simulation imposes outside the rhs; :func:`acceleration_rows_are_state_only`
 checks it structurally), restricted to the band by zeroing the Fourier coefficients of each run outside it (the
 band's share of the periodogram, Parseval), and its rms and 90 % interval by batch means
-(:func:`railgen.solvers.statistics.trace_statistics`) over the runs of all seeds, concatenated (20 batches of 5 s
+(:func:`railgen.solvers.simulation.statistics.trace_statistics`) over the runs of all seeds, concatenated (20 batches of 5 s
 per run, none straddling two seeds).
 
 The SL side: ``statlin(model, ..., geometry=table)`` with the describing functions of the same recovered geometry
@@ -32,11 +32,11 @@ import time
 import numpy as np
 
 from railgen.models import load_model
-from railgen.solvers.simulate import simulate
+from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
-from railgen.solvers.statistics import remove_transient, trace_statistics
-from railgen.solvers.statlin import G, statlin
-from railgen.solvers.track import MPH
+from railgen.solvers.simulation.statistics import remove_transient, trace_statistics
+from railgen.solvers.sl.statlin import G, statlin
+from railgen.solvers.simulation.track import MPH
 
 THESIS_BAND = (0.4, 10.0)
 DENSE_BAND = (0.05, 40.0)
@@ -44,7 +44,7 @@ DENSE_BAND = (0.05, 40.0)
 
 def acceleration_points(model) -> dict:
     """SL label -> index of the velocity state whose derivative is the acceleration (truck_N: y_tN, carbody: y_c),
-    the labels and coordinates of :class:`railgen.solvers.statlin.StatisticalLinearization`."""
+    the labels and coordinates of :class:`railgen.solvers.sl.statlin.StatisticalLinearization`."""
     out = {}
     for nm in model.coordinates:
         if nm.startswith("y_t") or nm == "y_c":
@@ -118,7 +118,7 @@ def simulation_band_statistics(runs, fs, band, alpha=0.10, batches_per_run=20) -
 
 
 def sl_band_rms(result, band) -> dict:
-    """label -> in-band rms [g] of an SL result (:meth:`railgen.solvers.statlin.StatlinResult.acceleration_rms_in_band`)."""
+    """label -> in-band rms [g] of an SL result (:meth:`railgen.solvers.sl.statlin.StatlinResult.acceleration_rms_in_band`)."""
     return result.acceleration_rms_in_band(*band)
 
 

@@ -30,8 +30,8 @@ import numpy as np  # noqa: E402
 
 from railgen.models import load_model  # noqa: E402
 from railgen.plots import plot_bifurcation  # noqa: E402
-from railgen.solvers.hunting import ramp_bifurcation  # noqa: E402
-from railgen.solvers.periodic import OrbitStatus, PeriodMap, continue_orbits, shoot  # noqa: E402
+from railgen.solvers.stability.hunting import ramp_bifurcation  # noqa: E402
+from railgen.solvers.stability.periodic import OrbitStatus, PeriodMap, continue_orbits, shoot  # noqa: E402
 from railgen.studies.specs import geometry_from_spec  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "figures"

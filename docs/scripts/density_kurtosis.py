@@ -31,10 +31,10 @@ import numpy as np
 from scipy import stats
 
 from railgen.models import load_model
-from railgen.solvers.describing import trapezoid_shape
-from railgen.solvers.simulate import simulate
+from railgen.solvers.sl.describing import trapezoid_shape
+from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
-from railgen.solvers.statistics import remove_transient
+from railgen.solvers.simulation.statistics import remove_transient
 
 SPEEDS = (30.0, 40.0, 50.0, 60.0, 70.0)
 
@@ -133,7 +133,7 @@ def sl_position(model, table, measured, alpha=0.10, grid="thesis") -> list:
     w_rms = (sigma_sim - sigma_G) / (sigma_T - sigma_G) per input and speed, its interval from the simulated
     mean square's t-interval over the seeds; None where an SL has no stationary solution, or where the two SL
     values differ by less than the simulation's interval (w_rms not defined by the data)."""
-    from railgen.solvers.statlin import statlin
+    from railgen.solvers.sl.statlin import statlin
     rows = []
     for v, per in measured.items():
         sl = {p: statlin(model, gains="heumann", pdf=p, speed_mph=v, track_class=6, grid=grid, geometry=table,

@@ -24,8 +24,8 @@ from railgen.models import builtin_description_raw
 from railgen.derivation.generate import generate
 from railgen.geometry import WheelRailTable
 from railgen.models import load_model
-from railgen.solvers.contact_tables import read_rsgeo
-from railgen.solvers.linear_stability import linear_stability
+from railgen.solvers.contact.contact_tables import read_rsgeo
+from railgen.solvers.stability.linear_stability import linear_stability
 
 ROOT = Path(__file__).resolve().parents[2]
 FIG = ROOT / "docs" / "figures"
@@ -181,7 +181,7 @@ def main():
         axes[0].legend(fontsize=7)
         _png(axes, "peer_vehicle_linear")
         # --- the nonlinear critical speed: the ramping method -----------------------------------------------------
-        from railgen.solvers.hunting import ramp_bifurcation
+        from railgen.solvers.stability.hunting import ramp_bifurcation
         t0 = time.perf_counter()
         diagram = ramp_bifurcation(base, dytsi_settings, 115.0 * MPH_PER_MS, 40.0 * MPH_PER_MS, rate_mph_per_s=0.1,
                                    initial_excursion=5.0 / 25.4, settle_s=20.0, dt=0.001, refine=True,

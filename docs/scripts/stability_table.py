@@ -5,7 +5,7 @@
 import time
 
 from railgen.models import load_model
-from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.stability.sweep import stability_sweep
 
 SPEEDS = [30.0 + 5.0 * k for k in range(21)]
 

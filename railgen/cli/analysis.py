@@ -10,7 +10,7 @@ from .common import (CLIError, geometry_for, model_for, quantity, record_in_unit
 
 
 def _cmd_statlin(args: argparse.Namespace) -> int:
-    from ..solvers.statlin import SLStatus, statlin
+    from ..solvers.sl.statlin import SLStatus, statlin
 
     model, res, rec = run_case(args, lambda m: statlin(m, speed_mph=args.speed_mph, start_mph=args.start_mph,
                                                       **sl_options(args, m)))
@@ -69,7 +69,7 @@ def _frequency_band(text):
 
 
 def _cmd_linear_stability(args: argparse.Namespace) -> int:
-    from ..solvers.linear_stability import linear_stability
+    from ..solvers.stability.linear_stability import linear_stability
 
     if not args.sl:
         refuse_unused(args, _SL_ONLY, "the linear analysis has no random track and no SL (add --sl for the SL "
@@ -88,7 +88,7 @@ def _cmd_linear_stability(args: argparse.Namespace) -> int:
     out["least_damped_at_last_speed"] = res.least_damped[-1]
     sw = None
     if args.sl:
-        from ..solvers.sweep import stability_sweep
+        from ..solvers.stability.sweep import stability_sweep
         try:
             sw = stability_sweep(model, speeds, start_mph=args.start_mph, **sl_options(args, model))
         except ValueError as exc:
@@ -143,7 +143,7 @@ def _print_linear(model, res, label, system: str = "us", sw=None):
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
-    from ..solvers.sweep import stability_sweep
+    from ..solvers.stability.sweep import stability_sweep
 
     if args.linear:
         return _cmd_linear_stability(args)
@@ -229,8 +229,8 @@ def _length_unit(args, model) -> str:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..solvers.simulate import ExcursionOutOfTable, simulate
-    from ..solvers.statistics import psd, trace_statistics
+    from ..solvers.simulation.simulate import ExcursionOutOfTable, simulate
+    from ..solvers.simulation.statistics import psd, trace_statistics
 
     model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
                       getattr(args, "creep_law", None))
@@ -270,8 +270,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         out["saved"] = str(folder)
     if args.plot:
         from ..plots import plot_pdf_comparison, plot_psd_comparison
-        from ..solvers.geometry_gains import axle_clearance
-        from ..solvers.statistics import histogram_pdf, trace_psd
+        from ..solvers.sl.geometry_gains import axle_clearance
+        from ..solvers.simulation.statistics import histogram_pdf, trace_psd
         psds, pdfs = {}, {}
         for k, v in sim.z.items():
             x = v[start:]

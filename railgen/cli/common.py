@@ -129,7 +129,7 @@ def geometry_for(args, model, required: bool | None = None):
     if not spec and level in ("linear_profile", "conical"):
         # the level's own profile (A.8.17, A.8.20): its constants, so that the table's roll (which the suspension
         # sees) is the one the wheelset equations assume
-        from ..solvers.simulate import linear_geometry_table
+        from ..solvers.simulation.simulate import linear_geometry_table
         P = dict(zip(model.parameter_names, model.parameters()))
         delta = 0.0 if level == "conical" else P["Delta"]
         return (linear_geometry_table(model, P["lambda"], delta, P["a1"]),
@@ -178,7 +178,7 @@ def sl_options(args, model=None) -> dict:
     elif model is not None:
         # a vehicle whose wheels are not the SDP40's gets its own geometry's describing functions (the Appendix D
         # tables, and the geometry recovered from them, are the SDP40's wheels and are refused for others)
-        from ..solvers.wheel_rail_gains import check_tables_fit
+        from ..solvers.sl.wheel_rail_gains import check_tables_fit
         try:
             check_tables_fit(model.parameter_of("half_gauge"), model.parameter_of("rolling_radius"), args.gains)
         except ValueError:
@@ -189,11 +189,11 @@ def sl_options(args, model=None) -> dict:
 
 
 def track_of(args):
-    """The track input of ``--track`` (any :data:`railgen.solvers.track.TRACK_SPECS`), else ``--track-class``."""
+    """The track input of ``--track`` (any :data:`railgen.solvers.simulation.track.TRACK_SPECS`), else ``--track-class``."""
     spec = getattr(args, "track", None)
     if not spec:
         return args.track_class
-    from ..solvers.track import track_input
+    from ..solvers.simulation.track import track_input
     try:
         return track_input(spec)
     except (ValueError, OSError) as exc:

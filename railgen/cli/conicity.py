@@ -70,7 +70,7 @@ def run_conicity(args) -> int:
     """
     from .common import CLIError, json_safe
     try:
-        from ..solvers.conicity import conicity_report
+        from ..solvers.contact.conicity import conicity_report
         r0 = args.rolling_radius_mm if args.rolling_radius_right_mm is None else \
             (args.rolling_radius_mm, args.rolling_radius_right_mm)
         inclination = args.rail_inclination

@@ -1,6 +1,6 @@
 """``python -m railgen.cli.recovery``: regenerate (or ``--check``) the shipped Appendix D geometry files.
 
-The numerics are :func:`railgen.solvers.geometry_recovery.recovered_files`; this module parses, writes and prints.
+The numerics are :func:`railgen.solvers.sl.geometry_recovery.recovered_files`; this module parses, writes and prints.
 """
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..solvers.geometry_recovery import _COMMAND, PDFS, PROFILES, data_dir, recovered_files
+from ..solvers.sl.geometry_recovery import _COMMAND, PDFS, PROFILES, data_dir, recovered_files
 
 __all__ = ["main"]
 

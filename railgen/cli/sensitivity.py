@@ -48,8 +48,8 @@ def _parameters(model, text):
 
 
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
-    from ..solvers.sensitivity import critical_speed_sensitivity, sl_sensitivity
-    from ..solvers.statlin import linearization, statlin
+    from ..solvers.design.sensitivity import critical_speed_sensitivity, sl_sensitivity
+    from ..solvers.sl.statlin import linearization, statlin
 
     if (args.speed_mph is None) == (not args.critical):
         raise CLIError("give --speed-mph SPEED or --critical (with --speeds-mph)")
@@ -133,7 +133,7 @@ def add_optimize_parser(sub) -> None:
 
 
 def _constraint(text):
-    from ..solvers.optimize import OutputConstraint
+    from ..solvers.design.optimize import OutputConstraint
     for op in ("<=", ">="):
         if op in text:
             out, rhs = (t.strip() for t in text.split(op, 1))
@@ -146,7 +146,7 @@ def _constraint(text):
 
 
 def _cmd_optimize(args: argparse.Namespace) -> int:
-    from ..solvers.optimize import optimize
+    from ..solvers.design.optimize import optimize
 
     model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     params = _parameters(model, args.params)

@@ -74,7 +74,7 @@ def _simulation_geometry(args, model):
     """The wheel/rail geometry of a simulation study: --geometry, else the vehicle's own (its description's
     [contact] geometry), else -- for the SDP40's wheels only -- the geometry recovered from the Appendix D tables
     (--gains, default heumann)."""
-    from ..solvers.wheel_rail_gains import check_tables_fit
+    from ..solvers.sl.wheel_rail_gains import check_tables_fit
     from .common import geometry_for
     if args.geometry:
         return _geometry(model, args.geometry)
@@ -156,7 +156,7 @@ def _run_study(args):
     if name == "monte-carlo":
         return S.monte_carlo(model, geometry, seeds, args.speed_mph or 40.0, args.track_class, args.duration or 60.0,
                              profile_label=label, **par)
-    from ..solvers.wheel_rail_gains import check_tables_fit
+    from ..solvers.sl.wheel_rail_gains import check_tables_fit
     gains = args.gains
     if gains_given is None:    # the SL of a vehicle without Appendix D wheels uses the simulated geometry
         try:

@@ -8,7 +8,7 @@ from .common import json_safe
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from ..solvers.oscillators import verify_cases
+    from ..solvers.sl.oscillators import verify_cases
 
     rows = verify_cases()
     if args.json:

@@ -1,7 +1,7 @@
 """Parametric studies of Chapter 6 (and the comparisons of Chapters 3 and 5) as functions with tidy results.
 
-Every study wraps the solvers it is made of (:func:`railgen.solvers.sweep.stability_sweep`,
-:class:`railgen.solvers.statlin.StatisticalLinearization`, :func:`railgen.solvers.simulate.simulate`) and runs its
+Every study wraps the solvers it is made of (:func:`railgen.solvers.stability.sweep.stability_sweep`,
+:class:`railgen.solvers.sl.statlin.StatisticalLinearization`, :func:`railgen.solvers.simulation.simulate.simulate`) and runs its
 independent cases through :func:`railgen.solvers.parallel.run_cases`: in this process, on local processes (the
 default, ``workers=None``) or on a Dask cluster (``scheduler=``), with the same results.  A study returns a
 :class:`StudyResult`: a tidy ``table`` (one row per case and quantity, for CSV), a short ``summary``, and ``curves``

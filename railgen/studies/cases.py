@@ -3,26 +3,26 @@ and the summary columns they share."""
 from __future__ import annotations
 
 from railgen.solvers.parallel import cached_model, run_cases
-from railgen.solvers.statlin import statlin
-from railgen.solvers.sweep import stability_sweep
+from railgen.solvers.sl.statlin import statlin
+from railgen.solvers.stability.sweep import stability_sweep
 
 
 def _statlin_task(case):
-    """One SL at one speed, reached along the branch (:func:`railgen.solvers.statlin.statlin`)."""
+    """One SL at one speed, reached along the branch (:func:`railgen.solvers.sl.statlin.statlin`)."""
     model = cached_model(case["model"])
     return statlin(model, **case["options"])
 
 
 def _sweep_task(case):
-    """One branch in speed with its critical speed (:func:`railgen.solvers.sweep.stability_sweep`)."""
+    """One branch in speed with its critical speed (:func:`railgen.solvers.stability.sweep.stability_sweep`)."""
     model = cached_model(case["model"])
     return stability_sweep(model, case["speeds"], **case["options"])
 
 
 def _simulate_task(case):
     """One simulation and its Chapter 3 statistics (the traces stay in the worker)."""
-    from railgen.solvers.simulate import simulate
-    from railgen.solvers.statistics import histogram_pdf, trace_psd, trace_statistics
+    from railgen.solvers.simulation.simulate import simulate
+    from railgen.solvers.simulation.statistics import histogram_pdf, trace_psd, trace_statistics
     model = cached_model(case["model"])
     sim = simulate(model, case["geometry"], case["speed_mph"], case["track_class"], case["duration_s"],
                    case["seed"], dt=case.get("dt", 0.002), parameters=case.get("parameters"), save_every=1)

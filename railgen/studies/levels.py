@@ -8,8 +8,8 @@ import numpy as np
 
 from railgen.contract import models_cache_dir
 from railgen.solvers.parallel import cached_model, run_cases
-from railgen.solvers.sweep import speed_range
-from railgen.solvers.track import MPH
+from railgen.solvers.stability.sweep import speed_range
+from railgen.solvers.simulation.track import MPH
 
 from .cases import _simulate_task
 from .result import StudyResult
@@ -57,8 +57,8 @@ def profile_constants(model, geometry, sigma: float = 0.1) -> dict:
     excursion ``sigma`` [in] (4.47)-(4.51): ``lambda`` the gain of (r_L - r_R)/2, ``Delta`` that of a (delta_L -
     delta_R)/2 (k_Delta1 to first order in the contact angles) and ``a1`` that of a phi (k_phi): the equivalent
     (quasi-linear) profile at that amplitude."""
-    from railgen.solvers.geometry_gains import describing_table
-    from railgen.solvers.wheel_rail_gains import GAIN_COLUMNS
+    from railgen.solvers.sl.geometry_gains import describing_table
+    from railgen.solvers.sl.wheel_rail_gains import GAIN_COLUMNS
     t = describing_table(model, geometry, "gaussian", sigmas=[sigma])
     row = dict(zip(GAIN_COLUMNS, t.gains[0]))
     return {"lambda": float(row["lambda"]), "Delta": float(row["k_delta1"]), "a1": float(row["k_phi"])}
@@ -108,12 +108,12 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     For every model:
 
     * the statistical linearization at ``speed_mph`` by the element route (Gaussian gains of the generated
-      wheel/rail elements, :mod:`railgen.solvers.element_sl`) on the geometry, and its critical speed, where a
-      tracked mode of the SL branch crosses zero (:func:`railgen.solvers.sweep.stability_sweep` over
+      wheel/rail elements, :mod:`railgen.solvers.sl.element_sl`) on the geometry, and its critical speed, where a
+      tracked mode of the SL branch crosses zero (:func:`railgen.solvers.stability.sweep.stability_sweep` over
       ``sl_speeds_mph``);
     * the rms of every nonlinearity input from a time simulation (same track realization for all), with its 90 %
       confidence interval;
-    * the nonlinear critical speed by disturbed runs (:func:`railgen.solvers.hunting.hunting_speed`, every
+    * the nonlinear critical speed by disturbed runs (:func:`railgen.solvers.stability.hunting.hunting_speed`, every
       wheelset released from ``hunting_excursion``);
     * the linear critical speed, from the eigenvalues of the AD Jacobian of its nonlinear rhs at rest on the
       geometry (centred wheelsets: the dead-band springs inside their clearance, the centreplate at its zero-rate
@@ -154,8 +154,8 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     from railgen.derivation.description import default_description, parse_description
     from railgen.derivation.generate import generate
     from railgen.models import ModelError, creep_law_suffix, load_model
-    from railgen.solvers.statlin import statlin
-    from railgen.solvers.sweep import stability_sweep
+    from railgen.solvers.sl.statlin import statlin
+    from railgen.solvers.stability.sweep import stability_sweep
 
     from .specs import geometry_from_spec
     description = description or default_description()
@@ -192,7 +192,7 @@ def levels_study(geometry_spec="linear:0.05,0.6,0.012", levels=ALL_LEVELS,
     sims = run_cases(_simulate_task, cases, workers=workers, scheduler=scheduler, progress=progress,
                      desc="level simulations")
     curves = {"sweeps": {}, "sl_sweeps": {}}
-    from railgen.solvers.hunting import hunting_speed
+    from railgen.solvers.stability.hunting import hunting_speed
     hunt_speeds = speed_range(hunting_speeds_mph if hunting_speeds_mph is not None else np.arange(20.0, 161.0, 20.0))
     sl_speeds = speed_range(sl_speeds_mph if sl_speeds_mph is not None else np.arange(30.0, 140.1, 10.0))
     from railgen.solvers.parallel import _progress

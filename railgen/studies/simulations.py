@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from railgen.solvers.parallel import run_cases
-from railgen.solvers.fixed_point import SLStatus
-from railgen.solvers.geometry_gains import axle_clearance
-from railgen.solvers.sweep import speed_range
+from railgen.solvers.sl.fixed_point import SLStatus
+from railgen.solvers.sl.geometry_gains import axle_clearance
+from railgen.solvers.stability.sweep import speed_range
 
 from railgen.solvers._compat import UNSET, renamed
 
@@ -29,7 +29,7 @@ def monte_carlo(model, geometry, seeds=(0, 1, 2, 3), speed_mph=40.0, track_class
     seeds : sequence of int
         One realization per seed (at least one).
     speed_mph, track_class, duration_s, dt, transient_s, parameters
-        As in :func:`railgen.solvers.simulate.simulate`; ``transient_s`` is dropped before the statistics.
+        As in :func:`railgen.solvers.simulation.simulate.simulate`; ``transient_s`` is dropped before the statistics.
     workers, scheduler, progress
         Where the simulations run (:func:`railgen.solvers.parallel.run_cases`).
 
@@ -144,12 +144,12 @@ def hunting_study(model, geometry, speeds_mph, *, initial_excursion=0.2, method=
                   progress=None) -> StudyResult:
     """The nonlinear critical speed from the time simulation (docs/nonlinear_critical_speed.md).
 
-    ``method="ramp"`` (default): the ramping method, :func:`railgen.solvers.hunting.ramp_bifurcation`: every
+    ``method="ramp"`` (default): the ramping method, :func:`railgen.solvers.stability.hunting.ramp_bifurcation`: every
     wheelset released from ``initial_excursion`` at the highest speed, settled onto its limit cycle, the speed ramped
     down slowly to the lowest; the limit-cycle amplitude of every wheelset against speed (the bifurcation diagram),
     and the critical speed where the limit cycle disappears, refined by constant-speed runs from the ramp's hunting
     states.  ``method="disturbed"``: disturbed runs at each speed judged by the trend of their cycle amplitudes
-    (:func:`railgen.solvers.hunting.hunting_speed`), bisected.
+    (:func:`railgen.solvers.stability.hunting.hunting_speed`), bisected.
 
     Parameters
     ----------
@@ -164,7 +164,7 @@ def hunting_study(model, geometry, speeds_mph, *, initial_excursion=0.2, method=
         The disturbance of every wheelset [in].
     method : {"ramp", "disturbed"}
     rate_mph_per_s, settle_s, refine, floor_in, tolerance
-        The ramp (:func:`railgen.solvers.hunting.ramp_bifurcation`).
+        The ramp (:func:`railgen.solvers.stability.hunting.ramp_bifurcation`).
     duration_s : float
         Each disturbed run [s].
     profile_label : str
@@ -180,7 +180,7 @@ def hunting_study(model, geometry, speeds_mph, *, initial_excursion=0.2, method=
         disturbed: rows per speed {speed_mph, verdict, trend_per_cycle, amplitude_in, frequency_hz, hunting};
         summary {hunting_speed_mph, method}.
     """
-    from railgen.solvers.hunting import hunting_speed, ramp_bifurcation
+    from railgen.solvers.stability.hunting import hunting_speed, ramp_bifurcation
     speeds = speed_range(speeds_mph)
     if method == "ramp":
         d = ramp_bifurcation(model, geometry, speeds[-1], speeds[0], rate_mph_per_s=rate_mph_per_s,

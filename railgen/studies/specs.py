@@ -1,17 +1,17 @@
 """Wheel/rail geometries from the short specifications a user types (``conical:0.15``, ``pair:WHEEL,RAIL``, ...).
 
 Parsing belongs to the studies layer; the tables themselves are made by the solvers
-(:func:`railgen.solvers.simulate.linear_geometry_table`, :func:`railgen.solvers.simulate.profile_pair_table`,
-:func:`railgen.solvers.contact_tables.read_rsgeo`, :func:`railgen.solvers.contact_tables.read_geometry_csv`,
-:func:`railgen.solvers.geometry_recovery.load_geometry`).
+(:func:`railgen.solvers.simulation.simulate.linear_geometry_table`, :func:`railgen.solvers.simulation.simulate.profile_pair_table`,
+:func:`railgen.solvers.contact.contact_tables.read_rsgeo`, :func:`railgen.solvers.contact.contact_tables.read_geometry_csv`,
+:func:`railgen.solvers.sl.geometry_recovery.load_geometry`).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 from railgen.geometry import INTERPOLATIONS, WheelRailTable
-from railgen.solvers.contact_tables import ROLLS, read_geometry_csv, read_rsgeo
-from railgen.solvers.simulate import linear_geometry_table, profile_pair_table
+from railgen.solvers.contact.contact_tables import ROLLS, read_geometry_csv, read_rsgeo
+from railgen.solvers.simulation.simulate import linear_geometry_table, profile_pair_table
 
 __all__ = ["geometry_from_spec", "GEOMETRY_SPECS"]
 
@@ -70,17 +70,17 @@ def geometry_from_spec(model, spec: str, base=None):
 
     ``conical:LAMBDA`` (A.8.20: linear radii, equal contact angles, roll a1 = lambda), ``linear:LAMBDA,DELTA,A1``
     (A.8.17), ``pair:WHEEL,RAIL[,GAUGE_MM[,R0_MM]]`` (a wheel and a rail profile, files or bundled names such as
-    RUIC519A and SUIC519A, by :func:`railgen.solvers.profile_contact.geometry_table`), a DYTSI contact table
+    RUIC519A and SUIC519A, by :func:`railgen.solvers.contact.profile_contact.geometry_table`), a DYTSI contact table
     (``rsgeo:``) or a geometry CSV file (below).  ``heumann`` and ``new_aar`` are the geometries recovered from the Appendix D tables
-    (:mod:`railgen.solvers.geometry_recovery`, shipped as package data).  Any of them followed by
+    (:mod:`railgen.solvers.sl.geometry_recovery`, shipped as package data).  Any of them followed by
     ``+radius_difference:DR`` has the left wheel's rolling radius DR [in] larger than the right's (a wheel diameter
     difference of 2 DR; not mirror-symmetric, so the response has a mean).
 
-    ``rsgeo:FILE`` is a DYTSI contact table (:func:`railgen.solvers.contact_tables.read_rsgeo`: SI, the left
+    ``rsgeo:FILE`` is a DYTSI contact table (:func:`railgen.solvers.contact.contact_tables.read_rsgeo`: SI, the left
     wheel, the right one read at -y; ``roll=kinematic`` (default) makes the wheelset roll of a rigid wheelset from
     the table, ``roll=none`` leaves it out as DYTSI's suspension does; ``interpolation=cubic`` (default) reads the
     rows with a spline through every row, as DYTSI, ``linear`` between them).  ``csv:FILE``, or any ``.csv`` file,
-    is a railgen geometry CSV (:func:`railgen.solvers.contact_tables.read_geometry_csv`: a ``# units:`` line,
+    is a railgen geometry CSV (:func:`railgen.solvers.contact.contact_tables.read_geometry_csv`: a ``# units:`` line,
     optional column names).  Both keep the file's own rows (no resampling) and give a
     :class:`railgen.geometry.WheelRailTable`; the other forms give the base columns on the model's grid.
 
@@ -121,7 +121,7 @@ def geometry_from_spec(model, spec: str, base=None):
         table[:, 1] -= dr / 2
         return table, f"{label}, r_L - r_R {dr:+g} in"
     if spec in ("heumann", "new_aar"):
-        from railgen.solvers.geometry_recovery import load_geometry
+        from railgen.solvers.sl.geometry_recovery import load_geometry
         return load_geometry(spec, model), f"{spec} (recovered from Appendix D)"
     if spec.startswith("pair:"):
         return _profile_pair(model, spec)

@@ -3,14 +3,14 @@ ride comfort, from the statistical linearization's spectra and, when asked, from
 
 :func:`assess_standards` wraps the solvers that compute each criterion:
 
-* the SL (:func:`railgen.solvers.statlin.statlin`, on the dense grid, 0.05-40 Hz, which covers the standards'
+* the SL (:func:`railgen.solvers.sl.statlin.statlin`, on the dense grid, 0.05-40 Hz, which covers the standards'
   bands) gives both of EN 14363's methods, from every wheelset's sum Y spectrum and every truck frame's
-  acceleration spectrum (:func:`railgen.solvers.running_stability.sl_running_stability`), and the comfort indices at the carbody points
-  from their spectra (:func:`railgen.solvers.ride_comfort.sl_ride_comfort`);
-* simulations on realizations of the same track (:func:`railgen.solvers.simulate.simulate`, one per seed) give
+  acceleration spectrum (:func:`railgen.solvers.standards.running_stability.sl_running_stability`), and the comfort indices at the carbody points
+  from their spectra (:func:`railgen.solvers.standards.ride_comfort.sl_ride_comfort`);
+* simulations on realizations of the same track (:func:`railgen.solvers.simulation.simulate.simulate`, one per seed) give
   both of EN 14363's methods, the normal one on every wheelset's sum Y and the simplified one on every truck frame
-  (:func:`railgen.solvers.running_stability.simulation_running_stability`), and the comfort indices from the
-  traces, with confidence intervals over the seeds (:func:`railgen.solvers.ride_comfort.simulation_ride_comfort`).
+  (:func:`railgen.solvers.standards.running_stability.simulation_running_stability`), and the comfort indices from the
+  traces, with confidence intervals over the seeds (:func:`railgen.solvers.standards.ride_comfort.simulation_ride_comfort`).
 
 Every number is SI, as the standards state them; each record names its unit.
 """
@@ -32,19 +32,19 @@ class StandardsAssessment:
     inputs : dict
         The case: model, speed (mph and m/s), track, geometry, density, seeds, duration.
     sl : object or None
-        The SL's result (:class:`railgen.solvers.statlin.StatlinResult`); None when the SL did not converge or
+        The SL's result (:class:`railgen.solvers.sl.statlin.StatlinResult`); None when the SL did not converge or
         its equivalent system is unstable (``sl_status`` says which).
     sl_status : str
         The SL's status (``stable``, ``unstable``, ``not_converged``, ...).
     sl_running_stability : dict
-        Location (``wheelset 2``, ``truck 1``) -> :class:`railgen.solvers.running_stability.SpectralRunningStability`,
+        Location (``wheelset 2``, ``truck 1``) -> :class:`railgen.solvers.standards.running_stability.SpectralRunningStability`,
         both methods.
     sl_comfort : object or None
-        :class:`railgen.solvers.ride_comfort.RideComfortResult` from the SL's spectra.
+        :class:`railgen.solvers.standards.ride_comfort.RideComfortResult` from the SL's spectra.
     simulation_running_stability : list of dict
         Per seed: location (``wheelset 2``, ``truck 1``) -> :class:`RunningStabilityResult`, both methods.
     simulation_comfort : object or None
-        :class:`railgen.solvers.ride_comfort.RideComfortResult` from the simulations (None without them).
+        :class:`railgen.solvers.standards.ride_comfort.RideComfortResult` from the simulations (None without them).
     """
 
     inputs: dict
@@ -103,7 +103,7 @@ def assess_standards(model, speed_mph: float, *, geometry=None, geometry_label: 
     geometry_label : str, optional
         How the geometry was given (for the record).
     track : int or track input
-        An FRA class or any :func:`railgen.solvers.track.track_input` (``erri:low``, ``psd:FILE``, ...).
+        An FRA class or any :func:`railgen.solvers.simulation.track.track_input` (``erri:low``, ``psd:FILE``, ...).
     pdf : str
         The SL's density.
     gains : str
@@ -119,11 +119,11 @@ def assess_standards(model, speed_mph: float, *, geometry=None, geometry_label: 
     -------
     StandardsAssessment
     """
-    from railgen.solvers.ride_comfort import simulation_ride_comfort, sl_ride_comfort
-    from railgen.solvers.running_stability import sl_running_stability, simulation_running_stability
-    from railgen.solvers.simulate import simulate
-    from railgen.solvers.statlin import SLStatus, statlin
-    from railgen.solvers.track import track_input
+    from railgen.solvers.standards.ride_comfort import simulation_ride_comfort, sl_ride_comfort
+    from railgen.solvers.standards.running_stability import sl_running_stability, simulation_running_stability
+    from railgen.solvers.simulation.simulate import simulate
+    from railgen.solvers.sl.statlin import SLStatus, statlin
+    from railgen.solvers.simulation.track import track_input
     from .specs import geometry_from_spec
 
     speed_mph = float(speed_mph)

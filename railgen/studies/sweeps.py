@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from railgen.solvers.fixed_point import SLStatus
-from railgen.solvers.sweep import speed_range
+from railgen.solvers.sl.fixed_point import SLStatus
+from railgen.solvers.stability.sweep import speed_range
 from railgen.solvers.parallel import run_cases
-from railgen.solvers.track import track_class as _track_class
+from railgen.solvers.simulation.track import track_class as _track_class
 
 from railgen.solvers._compat import UNSET, renamed
 
@@ -19,7 +19,7 @@ __all__ = ["sweep_curves", "speed_sweep", "profile_comparison", "breakout_study"
 
 
 def sweep_curves(sw) -> dict:
-    """The figure data of a :class:`railgen.solvers.sweep.StabilitySweep`: least damped mode against speed, the root
+    """The figure data of a :class:`railgen.solvers.stability.sweep.StabilitySweep`: least damped mode against speed, the root
     locus, the least damped mode's shape at the last stable speed, and the tracked modes along the branch."""
     speeds = list(sw.speeds_mph)
     stable = [k for k, s in enumerate(sw.status) if s == "stable"]
@@ -54,7 +54,7 @@ def speed_sweep(model, speeds_mph, gains="heumann", pdf="trapezoidal", track_cla
     speeds_mph : sequence of float
         Increasing speeds (at least two).
     gains, pdf, track_class, grid, parameters
-        The case (:class:`railgen.solvers.statlin.StatisticalLinearization`): ``gains`` the Appendix D gain tables.
+        The case (:class:`railgen.solvers.sl.statlin.StatisticalLinearization`): ``gains`` the Appendix D gain tables.
     workers, scheduler, progress
         Where the sweep runs (:func:`railgen.solvers.parallel.run_cases`; one branch is one task).
     label : str, optional
@@ -149,7 +149,7 @@ def profile_comparison(model, speeds_mph, gains=("new_aar", "heumann"), pdf="tra
         linearized effective conicity lambda(sigma) of each profile (Figure 6.2).
     """
     profiles = renamed("profiles", "gains", profiles, gains, ("new_aar", "heumann"))
-    from railgen.solvers.wheel_rail_gains import geometry_gains
+    from railgen.solvers.sl.wheel_rail_gains import geometry_gains
     results = _sweeps(model, speeds_mph, list(profiles), [_sl_options(p, pdf, track_class, grid) for p in profiles],
                       workers, scheduler, progress, "profiles")
     conicity = {}
