@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 from scipy import signal, stats
 
-from railgen.solvers.standards.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, mean_comfort_index,
-                                     sperling_from_psd, sperling_from_trace, sperling_weighting, weighted_rms_from_psd,
-                                     weighted_rms_from_trace, weighting_response, weighting_sos)
+from railgen.solvers.standards.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd,
+                                               mean_comfort_index, sperling_from_psd, sperling_from_trace,
+                                               sperling_weighting, weighted_rms_from_psd, weighted_rms_from_trace,
+                                               weighting_response, weighting_sos)
 
 # The constants typed in again from the EN 12299 table (as given by comfpy's filters.py; Wd as in ISO 2631-1).
 EN12299 = {

@@ -14,7 +14,7 @@ from railgen.derivation.generate import generate
 from railgen.derivation.description import parse_description
 from railgen.models import load_model
 from railgen.solvers.stability.hunting import (BifurcationDiagram, MotionVerdict, RampOutcome, cycles, hunting_speed,
-                                     judge_motion, ramp_bifurcation)
+                                               judge_motion, ramp_bifurcation)
 from railgen.solvers.simulation.simulate import linear_geometry_table, simulate, simulate_varying_speed
 from railgen.studies.specs import geometry_from_spec
 from railgen.solvers.simulation.track import MPH

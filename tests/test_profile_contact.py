@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from railgen.solvers.contact.profile_contact import (MM_PER_IN, ProfileError, bundled_profiles, contact_geometry,
-                                             contact_range, geometry_table, profile_from_points, read_profile)
+                                                     contact_range, geometry_table, profile_from_points, read_profile)
 
 _EN = runpy.run_path(str(Path(__file__).with_name("en15302_reference.py")))
 REF, GRIDS, CASES, needs_ref = _EN["REF"], _EN["GRIDS"], _EN["CASES"], _EN["needs_ref"]

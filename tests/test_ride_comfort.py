@@ -30,7 +30,7 @@ from railgen.models import load_model
 from railgen.solvers.standards import ride_comfort as rc
 from railgen.solvers.sl.sl_response import coordinate_response
 from railgen.solvers.standards.comfort import (lateral_comfort_index, lateral_comfort_index_from_psd, sperling_from_psd,
-                                     weight_trace, weighted_rms_from_psd)
+                                               weight_trace, weighted_rms_from_psd)
 from railgen.solvers.simulation.simulate import linear_geometry_table, simulate
 from railgen.solvers.sl.statlin import statlin
 from railgen.solvers.simulation.track import track_class

@@ -7,9 +7,9 @@ import pytest
 from scipy import signal
 
 from railgen.solvers.standards.running_stability import (RunningStabilityStatus, StabilityQuantity,
-                                               bogie_acceleration_rms_limit, estimate_instability_frequency,
-                                               running_stability, sliding_rms, stability_bandpass_sos,
-                                               track_shifting_force_rms_limit)
+                                                         bogie_acceleration_rms_limit, estimate_instability_frequency,
+                                                         running_stability, sliding_rms, stability_bandpass_sos,
+                                                         track_shifting_force_rms_limit)
 
 FS, V = 200.0, 40.0                        # Hz, m/s: a 100 m window is 2.5 s = 500 samples, a 10 m step 50
 

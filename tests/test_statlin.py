@@ -8,8 +8,8 @@ from railgen.cli import main
 from railgen.models import load_model
 from railgen.solvers.simulation.covariance import stationary_covariance
 from railgen.solvers.sl.describing import (biased_coulomb_gain, biased_deadband_gain, biased_hardening_gain,
-                                        coulomb_gain, deadband_force, deadband_gain, describing_gain,
-                                        hardening_force, hardening_gain)
+                                           coulomb_gain, deadband_force, deadband_gain, describing_gain,
+                                           hardening_force, hardening_gain)
 from railgen.solvers.sl.statlin import StatisticalLinearization, statlin
 from railgen.solvers.simulation.track import alignment_psd, alignment_variance, track_class
 from railgen.solvers.sl.wheel_rail_gains import geometry_gains

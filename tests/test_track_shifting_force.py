@@ -5,7 +5,7 @@ import pytest
 
 from railgen.models import load_model
 from railgen.solvers.standards.running_stability import (N_PER_LBF, simulation_running_stability, track_shifting_force_rms_limit,
-                                               track_shifting_forces)
+                                                         track_shifting_forces)
 from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
 

@@ -4,7 +4,7 @@ import pytest
 from scipy import integrate, stats
 
 from railgen.solvers.simulation.track_spectra import (erri_parameters, erri_spectrum, measured_track, psd_table_spectrum,
-                                           synthesize)
+                                                      synthesize)
 
 BAND = (0.5, 50.0)                                  # wavelengths [m] of the band-pass checks
 

@@ -116,7 +116,7 @@ def plot_describing_functions(folder=None, gains=("heumann", "new_aar"), model=N
     numpy.ndarray of matplotlib.axes.Axes, {saved}
     """
     from railgen.solvers.sl.describing import (coulomb_gain, deadband_gain, hardening_gain,
-                                            trapezoidal_deadband_gain, trapezoidal_hardening_gain)
+                                               trapezoidal_deadband_gain, trapezoidal_hardening_gain)
     from railgen.solvers.sl.wheel_rail_gains import GAIN_COLUMNS, geometry_gains
     if profiles is not None:
         import warnings
