@@ -41,7 +41,9 @@ def _alive(pid: int) -> bool:
 
 
 def _start_and_wait_for_workers(cmd, n=2, timeout=120.0):
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # faulthandler armed: a parent that does not end is made to print where each of its threads is (SIGABRT)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONFAULTHANDLER": "1"})
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         kids = _children(proc.pid)
@@ -56,7 +58,15 @@ def _start_and_wait_for_workers(cmd, n=2, timeout=120.0):
 
 
 def _assert_workers_end(proc, workers, timeout=15.0):
-    proc.wait(timeout=60)
+    try:
+        proc.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+        _, err = proc.communicate(timeout=30)
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
+        raise AssertionError(f"the stopped parent did not end within 60 s; its threads:\n{err[-6000:]}") from None
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout and any(_alive(w) for w in workers):
         time.sleep(0.1)
