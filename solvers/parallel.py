@@ -19,7 +19,6 @@ Progress is shown with tqdm on a terminal (stderr) and stays quiet otherwise or 
 from __future__ import annotations
 
 import atexit
-import contextlib
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -96,27 +95,6 @@ def _drop_pool(pool: ProcessPoolExecutor) -> None:
     _terminate(pool)
 
 
-@contextlib.contextmanager
-def _sigint_deferred():
-    """SIGINT held back while the pool is handed its cases (on the main thread; elsewhere nothing changes).
-
-    A KeyboardInterrupt raised inside ``ProcessPoolExecutor.submit`` can leave the executor's wake-up pipe with a
-    half-written message, and its manager thread, which the interpreter joins at exit, then blocks for ever: a
-    stopped parent that never ends.  Held back, the signal arrives when the cases are in, where the pool is stopped
-    cleanly.  The threads and worker processes started meanwhile inherit the mask: a Ctrl-C reaches the parent only,
-    which ends them."""
-    import signal
-    import threading
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
 def _progress(total: int, progress, desc: str):
     from tqdm import tqdm
     show = sys.stderr.isatty() if progress is None else bool(progress)
@@ -191,8 +169,7 @@ def run_cases(task, cases, *, workers: int | None = 1, scheduler=None, progress=
             return out
         pool = _local_pool(n)
         try:
-            with _sigint_deferred():
-                futures = {pool.submit(task, c): k for k, c in enumerate(cases)}
+            futures = {pool.submit(task, c): k for k, c in enumerate(cases)}
             out = [None] * len(cases)
             for fut in as_completed(futures):
                 out[futures[fut]] = fut.result()

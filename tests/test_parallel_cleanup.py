@@ -40,10 +40,18 @@ def _alive(pid: int) -> bool:
     return stat.rsplit(")", 1)[1].split()[0] != "Z"            # a zombie has ended; only its entry is left
 
 
+def _as_in_a_terminal():
+    """The parent's SIGINT as a user's terminal gives it (default, not blocked).  A test run started as a background
+    job of a non-interactive shell (CI) ignores SIGINT, and exec keeps an ignored signal: the parent would ignore
+    the Ctrl-C the test sends (it found that: the parent went on waiting for its cases)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _start_and_wait_for_workers(cmd, n=2, timeout=120.0):
     # faulthandler armed: a parent that does not end is made to print where each of its threads is (SIGABRT)
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "PYTHONFAULTHANDLER": "1"})
+                            env={**os.environ, "PYTHONFAULTHANDLER": "1"}, preexec_fn=_as_in_a_terminal)
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         kids = _children(proc.pid)
