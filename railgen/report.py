@@ -344,9 +344,9 @@ def reproduce(out, *, quick: bool = False, workers=None, scheduler=None, progres
     W.h("Simplification levels compared")
     if quick:
         W.p("The quick report compares two levels with linear creep, without their SL; the full report has the "
-            "general and linear-creep levels too, the saturated creep law (whose SL takes minutes) and the SL per "
+            "general and linear-creep levels too, the saturated creep law and the SL per "
             "level.")
-    # the SL per level (minutes for saturated creep) and the saturated creep law: the full report
+    # the SL per level and the saturated creep law: the full report
     lv = S.levels_study("linear:0.05,0.6,0.012",
                         ("thesis", "small_angle") if quick else ("general", "linear_creep", "thesis", "small_angle"),
                         ("linear_kalker",) if quick else ("linear_kalker", "heuristic_saturation"), 40.0,
