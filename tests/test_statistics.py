@@ -42,3 +42,18 @@ def test_run_test():
     rng = np.random.default_rng(1)
     assert run_test(rng.standard_normal(200))
     assert not run_test(np.linspace(0, 1, 200) + 0.01 * rng.standard_normal(200))   # a trend is rejected
+
+
+def test_a_trace_that_does_not_vary_has_no_gaussian_of_its_spread():
+    """A constant trace (a locked centreplate's yaw rate) gives its histogram and a NaN Gaussian, without the
+    division-by-zero warning ``reproduce --quick`` printed; a varying trace's Gaussian integrates to one."""
+    import warnings
+
+    from railgen.solvers.simulation.statistics import histogram_pdf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        c, h, g = histogram_pdf(np.zeros(500))
+    assert np.all(np.isnan(g)) and np.isclose(np.sum(h) * (c[1] - c[0]), 1.0)
+    x = np.random.default_rng(0).normal(0.3, 2.0, 20000)
+    c, h, g = histogram_pdf(x)
+    assert np.isclose(np.sum(g) * (c[1] - c[0]), 1.0, atol=2e-3)

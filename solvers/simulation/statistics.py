@@ -158,11 +158,16 @@ def trace_psd(x, dt: float, f_max_hz: float = 15.0) -> dict:
 
 
 def histogram_pdf(x, bins: int = 60):
-    """Histogram density of a trace with the Gaussian of the same mean and rms on the same bins."""
+    """Histogram density of a trace with the Gaussian of the same mean and standard deviation on the same bins.
+
+    A trace that does not vary (a quantity held at one value throughout, e.g. a locked centreplate's yaw rate) has
+    no Gaussian of its spread: its Gaussian is NaN on every bin, not a division by zero.
+    """
     x = np.asarray(x, dtype=float)
     h, edges = np.histogram(x, bins=bins, density=True)
     c = 0.5 * (edges[1:] + edges[:-1])
-    gauss = stats.norm.pdf(c, x.mean(), x.std())
+    spread = x.std()
+    gauss = stats.norm.pdf(c, x.mean(), spread) if spread > 0 else np.full_like(c, np.nan)
     return c, h, gauss
 
 
