@@ -1,11 +1,12 @@
-"""Cost of the element route's SL at the general level against the thesis level (issue 12: within 5x).
+"""Cost of the element route's SL against the tables route (issue 23: within 3x) and at the general level against
+the thesis level (issue 12: within 5x).
 
     python benchmarks/bench_element_sl.py
 
 In one run, on the Heumann geometry recovered from Appendix D, FRA class 6, the SDP40 half carbody: a direct solve
 at 40 mph and the solve at 60 mph reached along the branch from 30 mph, each the best of three, at the thesis
-level and at the general level (linear creep), both by the element route; the thesis level's tables route (the
-describing functions of the same geometry) is printed for reference.  The general level's model is generated into
+level and at the general level (linear creep), both by the element route, and the thesis level's tables route (the
+describing functions of the same geometry) beside them.  The general level's model is generated into
 the user cache when needed; its compiled element functions are built before the timing.
 
 Last, the general level with the heuristic saturation creep law (issue 23: 10 s or less at 40 mph, its quadrature
@@ -42,8 +43,8 @@ def main():
         t_th, r_th = best_of(lambda: statlin(thesis, geometry=geometry, route="elements", **kw))
         t_ge, r_ge = best_of(lambda: statlin(general, geometry=geometry, route="elements", **kw))
         t_tab, _ = best_of(lambda: statlin(thesis, geometry=geometry, **kw))
-        print(f"{label:22s} thesis (elements) {t_th:7.3f} s   general (elements) {t_ge:7.3f} s   "
-              f"ratio {t_ge / t_th:5.2f}x   [thesis, tables route {t_tab:6.3f} s]   "
+        print(f"{label:22s} thesis: elements {t_th:7.3f} s, tables {t_tab:6.3f} s, ratio {t_th / t_tab:5.2f}x "
+              f"(issue 23: within 3x)   general (elements) {t_ge:7.3f} s, {t_ge / t_th:5.2f}x the thesis level   "
               f"status {r_th.status}/{r_ge.status}")
     saturated = _general("heuristic_saturation")
     statlin(saturated, geometry=geometry, route="elements", speed_mph=40.0)      # compiles its elements once

@@ -242,3 +242,75 @@ def test_geometry_between_knots_is_the_generated_lookup():
     f = THESIS.function("geometry_at")
     ref = np.asarray(f.map(len(dy))(dy[None, :], HEUMANN)).T
     assert np.allclose(sl.geometry_at(dy), ref, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("degree", [1, 2])
+def test_polynomial_element_closed_form_equals_the_quadrature(degree):
+    """An element read from a table in its first input and a polynomial of degree <= 2 in three others (random
+    coefficients on the knots): the closed form gives the quadrature's mean value and gain (the rule evaluated on
+    all its nodes, a second route) to 1e-12 relative, and its forward-mode derivatives in the covariance and the
+    mean match central differences of itself to 1e-6."""
+    from railgen.solvers.sl.gaussian_gains import polynomial_table_expectation
+    rng = np.random.default_rng(7)
+    knots = np.linspace(-0.5, 0.5, 101)
+    r, m = 3, 2
+    a = rng.normal(size=(len(knots), m))
+    B = rng.normal(size=(len(knots), m, r))
+    Q = rng.normal(size=(len(knots), m, r, r)) if degree == 2 else None
+    if Q is not None:
+        Q = Q + Q.transpose(0, 1, 3, 2)
+
+    def element(Z):                                 # h = a(y) + B(y) v + v^T Q(y) v / 2, on the knots
+        k = np.searchsorted(knots, Z[:, 0] - 1e-12)
+        v = Z[:, 1:]
+        h = a[k] + np.einsum("nir,nr->ni", B[k], v)
+        if Q is not None:
+            h = h + 0.5 * np.einsum("nr,nirs,ns->ni", v, Q[k], v)
+        return h
+
+    def taylor(y):
+        k = np.searchsorted(knots, y - 1e-12)
+        return (a[k], B[k], None if Q is None else Q[k]) if np.allclose(knots[k], y, atol=1e-12) else None
+
+    A = rng.normal(size=(4, 4))
+    S = A @ A.T * 0.01 + np.diag([0.01, 0.02, 0.03, 0.04])
+    mu = np.array([0.02, 0.1, -0.2, 0.05])
+    ref = gaussian_expectation(element, mu, S, 8, method="stein", table_input=0, table_knots=knots,
+                               exact_inputs=[1, 2, 3], exact_degree=degree, estimate=False)
+    dS = rng.normal(size=(3, 4, 4)) * 1e-3
+    dS = dS + dS.transpose(0, 2, 1)
+    dmu = rng.normal(size=(3, 4)) * 1e-2
+    got, dEf, dK = polynomial_table_expectation(taylor, mu, S, knots, exact_degree=degree, directions=(dS, dmu))
+    assert got.n_evaluations == ref.n_evaluations
+    np.testing.assert_allclose(got.mean_value, ref.mean_value, rtol=1e-12, atol=1e-12 * np.abs(ref.mean_value).max())
+    np.testing.assert_allclose(got.gain, ref.gain, rtol=1e-12, atol=1e-12 * np.abs(ref.gain).max())
+    h = 1e-6
+    for k in range(3):
+        up = polynomial_table_expectation(taylor, mu + h * dmu[k], S + h * dS[k], knots, exact_degree=degree)
+        down = polynomial_table_expectation(taylor, mu - h * dmu[k], S - h * dS[k], knots, exact_degree=degree)
+        np.testing.assert_allclose(dK[k], (up.gain - down.gain) / (2 * h), rtol=1e-6, atol=1e-6 * np.abs(dK[k]).max())
+        np.testing.assert_allclose(dEf[k], (up.mean_value - down.mean_value) / (2 * h), rtol=1e-6,
+                                   atol=1e-6 * np.abs(dEf[k]).max())
+    # nodes off the knots (a Gaussian narrower than the knot spacing): the caller integrates the element itself
+    narrow = S.copy()
+    narrow[0, :] *= 1e-3
+    narrow[:, 0] *= 1e-3
+    assert polynomial_table_expectation(taylor, mu, narrow, knots, exact_degree=degree) is None
+
+
+@pytest.mark.parametrize("level", ["thesis", "general"])
+def test_exact_jacobian_of_the_element_condition_equals_differences(level, tmp_path_factory):
+    """The element route's exact Jacobian of F(x) = log S(exp x) - x (forward-mode through the closed-form
+    expectations, the transfer functions' sensitivity and the Cholesky factor's derivative) equals the forward
+    differences of F, step 1e-6, to 1e-5 of its largest entry; F itself equals the computed one to 1e-12."""
+    model = THESIS if level == "thesis" else _model(default_description(), level, tmp_path_factory)
+    sl = ElementStatisticalLinearization(model, HEUMANN, speed_mph=50.0)
+    x = np.log(sl.initial_sigma())
+    F, J = sl._exact_log_jacobian(x)
+    F0 = np.log(sl.computed_sigma(np.exp(x))) - x
+    Jd = sl._difference_jacobian(x, F0, 0)
+    assert np.max(np.abs(F - F0)) < 1e-12
+    assert np.max(np.abs(J - Jd)) < 1e-5 * np.max(np.abs(Jd))
+    # log_jacobian takes it (no difference Jacobian kept for a Broyden update)
+    F1, J1 = sl.log_jacobian(x)
+    assert np.array_equal(J1, J) and "_broyden" not in sl.__dict__

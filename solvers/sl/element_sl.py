@@ -35,7 +35,7 @@ import numpy as np
 from scipy import special
 
 from .describing import biased_coulomb_gain, biased_deadband_gain, biased_hardening_gain
-from .gaussian_gains import gaussian_expectation
+from .gaussian_gains import gaussian_expectation, polynomial_table_expectation
 from .equivalent_linear import StatisticalLinearization, default_grid, thesis_grid
 from ..simulation.track import track_input as _track_input
 from .wheel_rail_gains import OutOfTableError
@@ -186,6 +186,9 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         in_element = {int(i) for e in self.elements for i in e["z"]}
         self.blocks = [np.asarray(e["z"]) for e in self.elements] + \
             [np.array([k]) for k in range(self.n_sigma) if k not in in_element]
+        self._block_ix = [np.ix_(b, b) for b in self.blocks]
+        for e in self.elements:
+            e["ix"] = np.ix_(e["z"], e["z"])
         names = []
         for b in self.blocks:
             names += [f"conditional_sigma:{self.z_names[k]}" for k in b]
@@ -204,21 +207,30 @@ class ElementStatisticalLinearization(StatisticalLinearization):
     def statistics(self, s):
         """The rms vector and the covariance matrix of the inputs (within each element; zero across) from the
         solver's positive unknowns ``s``."""
-        x = np.log(np.asarray(s, dtype=float))
         C = np.zeros((self.n_sigma, self.n_sigma))
+        for ix, (b, L, _) in zip(self._block_ix, self._block_factors(np.log(np.asarray(s, dtype=float)))):
+            C[ix] = L @ L.T
+        return np.sqrt(np.diag(C)), C
+
+    def _block_factors(self, x):
+        """Per block: its inputs, the Cholesky factor L of its covariance from the unknowns x = log s (diagonal
+        exp(x), below it x ref_j) and, for each of the block's unknowns, its position in x and its entry (j, k)."""
+        out = []
         pos = 0
+        ref_all = self._reference_scales()
         for b in self.blocks:
             d = len(b)
-            diag = np.exp(x[pos:pos + d])
+            L = np.diag(np.exp(x[pos:pos + d]))
+            entries = [(pos + k, k, k) for k in range(d)]
             pos += d
-            L = np.diag(diag)
-            ref = self._reference_scales()[b]
+            ref = ref_all[b]
             for j in range(d):
                 for k in range(j):
                     L[j, k] = x[pos] * ref[j]
+                    entries.append((pos, j, k))
                     pos += 1
-            C[np.ix_(b, b)] = L @ L.T
-        return np.sqrt(np.diag(C)), C
+            out.append((b, L, entries))
+        return out
 
     def unknowns(self, C) -> np.ndarray:
         """The solver's positive unknowns of a covariance matrix of the inputs: per block (an element's inputs,
@@ -227,8 +239,8 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         stay well scaled where two inputs are almost fully correlated (a wheelset's lateral velocity and the
         alignment's rate at low speed), where a correlation coefficient would sit at 1 - 1e-6."""
         out = []
-        for b in self.blocks:
-            S = C[np.ix_(b, b)]
+        for b, ix in zip(self.blocks, self._block_ix):
+            S = C[ix]
             try:
                 L = np.linalg.cholesky(S)
             except np.linalg.LinAlgError:
@@ -250,7 +262,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
     # --- gains ----------------------------------------------------------------------------------------------------
     def _element_gain(self, e, C, mean=None, estimate=False):
         idx = e["z"]
-        S = C[np.ix_(idx, idx)]                       # positive semidefinite by construction (a Cholesky product)
+        S = C[e["ix"]]                                # positive semidefinite by construction (a Cholesky product)
         m = np.zeros(len(idx)) if mean is None else np.asarray(mean, dtype=float)[idx]
         s_dy = float(np.sqrt(S[0, 0]))
         tail = 0.5 * float(special.erfc((self.table_reach - m[0]) / (np.sqrt(2.0) * s_dy)) +
@@ -260,6 +272,13 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             raise OutOfTableError(f"{self.z_names[idx[0]]}: rms {s_dy:.3g} in about a mean of {m[0]:.3g} in puts "
                                   f"{tail:.2g} of its Gaussian beyond the geometry table (+-{self.table_reach:g} in)",
                                   s_dy, 0.0, self.table_reach)
+        if not estimate and e["degree"] <= 2 and e["exact"] == list(range(1, len(idx))):
+            # polynomial in every input but the excursion: the rule's sums in closed form from the element's
+            # value, gradient and Hessian on the knots (the same numbers to rounding; None off the knots)
+            got = polynomial_table_expectation(lambda y: self._taylor_at(e, y), m, S, self.knots,
+                                               exact_degree=e["degree"], order=e["order"])
+            if got is not None:
+                return got
         values, jacobian = self._element_values(e)
         return gaussian_expectation(values, m, S, e["order"], method="stein",
                                     exact_inputs=e["exact"], exact_degree=e["degree"], estimate=estimate,
@@ -340,6 +359,77 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         needs_jacobian = len(e["exact"]) < len(e["z"]) - 1
         return values, (jacobian if needs_jacobian else None)
 
+    def _taylor_at(self, e, dy):
+        """(a, B, Q) of an element polynomial in its motion inputs v at excursions ``dy`` on the table's knots: its
+        value, gradient and Hessian in v at v = 0, shapes (K, m), (K, m, r), (K, m, r, r) (Q None for degree 1),
+        from a table on every knot made once per speed; None where ``dy`` is off the knots."""
+        tables = self.__dict__.setdefault("_taylor_tables", {})
+        table = tables.get(e["name"])
+        if len(dy) == len(self.knots) and np.max(np.abs(dy - self.knots)) <= 1e-9 * max(1.0, self.table_reach):
+            k = slice(None)                       # the rule's nodes are the knots (no nodes added between them)
+        else:
+            k = self._nearest_knots(dy)
+            if k is None:
+                return None
+        if table is None:
+            table = tables[e["name"]] = self._taylor_table(e)
+        a, B, Q = table
+        return a[k], B[k], (None if Q is None else Q[k])
+
+    def _taylor_table(self, e):
+        """(a, B, Q) on every knot at this speed.  The element's coefficients are c0 + c1 V + c2 / V in the speed
+        (as the equivalent system's, :meth:`_affine_values`), so three speeds fix the table for a case and its
+        other speeds (checked at a fourth; where that fails, evaluated at every speed)."""
+        el = e["function"]
+        d, m_out = el.numel_in(0), el.numel_out(0)
+        r = d - 1
+        if el.size1_in(0) != d:
+            raise ValueError(f"element {e['name']}: its input z is not a column of {d} entries")
+        fits = self._shared.setdefault("taylor_speed", {})
+        coef = fits.get(e["name"])
+        if coef is None and fits.setdefault(("first_speed", e["name"]), self.V) == self.V:
+            coef = False                        # a single speed so far: evaluated there (the fit pays from the second)
+        elif coef is None:
+            vs = np.array([300.0, 900.0, 2000.0])
+            at = [self._taylor_values(e, v) for v in vs]
+            A = np.column_stack([np.ones(3), vs, 1.0 / vs])
+            coef = np.linalg.solve(A, np.stack(at).reshape(3, -1))
+            v4 = 1300.0
+            check = self._taylor_values(e, v4).ravel()
+            if not np.allclose(coef[0] + coef[1] * v4 + coef[2] / v4, check, rtol=1e-9,
+                               atol=1e-12 * max(np.abs(check).max(), 1.0)):
+                coef = False
+            fits[e["name"]] = coef
+        if coef is False:
+            flat = self._taylor_values(e, self.V)
+        else:
+            flat = (coef[0] + coef[1] * self.V + coef[2] / self.V).reshape(-1, len(self.knots))
+        K = len(self.knots)
+        a = flat[:m_out].T                                                      # (K, m)
+        B = flat[m_out:m_out * (1 + r)].T.reshape(K, r, m_out).transpose(0, 2, 1)   # vec is column-major: J[i, j]
+        Q = flat[m_out * (1 + r):].T.reshape(K, r, r, m_out).transpose(0, 3, 2, 1) if e["degree"] == 2 else None
+        return a, B, Q
+
+    def _taylor_values(self, e, V) -> np.ndarray:
+        """The element's value, vec of its gradient and of its Hessian in the motion inputs at zero, on every knot
+        at speed V, stacked as rows (columns: the knots)."""
+        f = self._model_cache().get(("taylor", e["name"]))
+        el = e["function"]
+        if f is None:
+            import casadi as ca
+            z, c = (ca.SX.sym(el.name_in(k), el.sparsity_in(k)) for k in range(2))
+            zv = ca.vec(z)
+            h = ca.vec(el(z, c))
+            J = ca.jacobian(h, zv[1:])                                         # (m, r)
+            outs = [h, ca.vec(J)] + ([ca.vec(ca.jacobian(ca.vec(J), zv[1:]))] if e["degree"] == 2 else [])
+            f = self._model_cache()[("taylor", e["name"])] = ca.Function(f"{el.name()}_taylor", [z, c], outs)
+        K = len(self.knots)
+        Z = np.zeros((el.numel_in(0), K))
+        Z[0] = self.knots
+        g = self.geometry_at(self.knots)
+        coefficients = np.asarray(self._mapped(e["coefficients"], K)(g.T, self.p, V))
+        return np.vstack([np.asarray(o) for o in self._mapped(f, K)(Z, coefficients)])
+
     def _coefficient_table(self, e) -> np.ndarray:
         """The element's coefficients on every knot of the table (rows), made once per speed."""
         tables = self.__dict__.setdefault("_coefficient_tables", {})
@@ -376,9 +466,17 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             return self._table_geometry_at(dy)
         fine = self.__dict__.get("_fine_geometry")
         if fine is None:
-            x = np.union1d(self.knots, 0.5 * (self.knots[1:] + self.knots[:-1]))
-            f = self.model.function("geometry_at")
-            fine = self._fine_geometry = (x, np.asarray(self._mapped(f, len(x))(x[None, :], self.geometry)).T)
+            # a function of the geometry alone: made once per geometry for every case of the model in this thread
+            cache = self._model_cache().setdefault("fine_geometry", {})
+            key = (self.geometry.tobytes(), self.geometry.shape, self.knots.tobytes())
+            fine = cache.get(key)
+            if fine is None:
+                x = np.union1d(self.knots, 0.5 * (self.knots[1:] + self.knots[:-1]))
+                f = self.model.function("geometry_at")
+                if len(cache) > 16:
+                    cache.clear()
+                fine = cache[key] = (x, np.asarray(self._mapped(f, len(x))(x[None, :], self.geometry)).T)
+            self._fine_geometry = fine
         x, values = fine
         k = self._nearest_knots(dy)
         if k is not None:
@@ -514,7 +612,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             per_element.clear()
         for k, e in enumerate(self.elements):
             idx = e["z"]
-            ek = (k, C[np.ix_(idx, idx)].tobytes(), mz[idx].tobytes())   # a difference step moves one element
+            ek = (k, C[e["ix"]].tobytes(), mz[idx].tobytes())   # a difference step moves one element
             r = per_element.get(ek)
             if r is None:
                 r = per_element[ek] = self._element_gain(e, C, mz)
@@ -522,19 +620,21 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             g[e["constants"]] = r.mean_value - r.gain @ mz[idx]
             force[e["rows"]] += r.mean_value
         for kind, iz, ig, pr in self.suspension:
-            if kind == "deadband_spring":
-                b = biased_deadband_gain(pr["stiffness"], pr["clearance"], mz[iz], sigma[iz])
-            elif kind == "hardening_spring":
-                b = biased_hardening_gain(pr["stiffness"], pr["stiffness_outside"], pr["linear_range"], mz[iz],
-                                          sigma[iz])
-            elif kind == "coulomb":
-                b = biased_coulomb_gain(pr["breakout"], mz[iz], sigma[iz], self.sigma_low)
-            else:
-                raise ValueError(f"no describing function for a {kind} element")
+            b = self._suspension_gain(kind, pr, mz[iz], sigma[iz])
             g[ig] = b.gain
             if ig in T:
                 force += T[ig] * b.mean_force
         return g, force
+
+    def _suspension_gain(self, kind, pr, mean, sigma):
+        """A suspension element's describing function about a biased input (4.53), (4.55), (4.58)."""
+        if kind == "deadband_spring":
+            return biased_deadband_gain(pr["stiffness"], pr["clearance"], mean, sigma)
+        if kind == "hardening_spring":
+            return biased_hardening_gain(pr["stiffness"], pr["stiffness_outside"], pr["linear_range"], mean, sigma)
+        if kind == "coulomb":
+            return biased_coulomb_gain(pr["breakout"], mean, sigma, self.sigma_low)
+        raise ValueError(f"no describing function for a {kind} element")
 
     def quadrature_report(self, s) -> dict:
         """Per wheel/rail element at the unknowns ``s``: order, error estimate (against order 2n + 1), nodes."""
@@ -570,6 +670,10 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         one every fourth call, on a stall, when the solver finds no descent along an updated one
         (:meth:`refresh_jacobian`), and for the one-sided Jacobians ``side`` of the solver's fallback)."""
         x = np.asarray(x, dtype=float)
+        exact = self._exact_log_jacobian(x) if side == 0 else None
+        if exact is not None:
+            self.__dict__.pop("_broyden", None)
+            return exact
         F0 = np.log(self.computed_sigma(np.exp(x))) - x
         last = self.__dict__.get("_broyden")
         if side == 0 and last is not None:
@@ -582,6 +686,114 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         J = self._difference_jacobian(x, F0, side)
         self._broyden = (x, F0, J, 0)
         return F0, J
+
+    def _closed_form(self, e) -> bool:
+        """Whether an element's expectations are taken in closed form (a polynomial in every input but the
+        excursion, of degree <= 2: :func:`~railgen.solvers.sl.gaussian_gains.polynomial_table_expectation`)."""
+        return e["degree"] <= 2 and e["exact"] == list(range(1, len(e["z"])))
+
+    def _exact_log_jacobian(self, x):
+        """``(F, dF/dx)`` exactly, where every element is taken in closed form and the mean response vanishes (a
+        mirror-symmetric geometry); None otherwise (then by differences).
+
+        The chain x -> C (the blocks' Cholesky factors) -> gains -> C' (the equivalent system's covariance)
+        -> x' (the unknowns of C'): dC = dL L^T + L dL^T per unknown; the elements' gains by forward-mode
+        differentiation of their closed forms, the suspension's describing functions by central differences in
+        their rms; dC' by the sensitivity of the transfer functions, dY = A^-1 (db - dA Y) at every frequency
+        (one stacked solve for every unknown); dx' by the derivative of the Cholesky factor,
+        dL' = L' Phi(L'^-1 dC' L'^-T) (Phi: the lower triangle, its diagonal halved)."""
+        if not all(self._closed_form(e) for e in self.elements) or self._affine is None:
+            return None
+        s = np.exp(x)
+        g, mu = self._solved(s)
+        if np.any(mu):
+            return None
+        sigma, C = self.statistics(s)
+        factors = self._block_factors(x)
+        nu, nz = len(x), self.n_sigma
+        dC = np.zeros((nu, nz, nz))
+        for b, L, entries in factors:
+            ref = self._reference_scales()[b]
+            for u, j, k in entries:
+                dL = np.zeros_like(L)
+                dL[j, k] = L[j, k] if j == k else ref[j]
+                dC[u][np.ix_(b, b)] = dL @ L.T + L @ dL.T
+        dg = np.zeros((len(g), nu))
+        for k, e in enumerate(self.elements):
+            idx = e["z"]
+            if not np.array_equal(self.blocks[k], idx):
+                return None
+            cols = [u for u, _, _ in factors[k][2]]
+            got = polynomial_table_expectation(lambda y: self._taylor_at(e, y), np.zeros(len(idx)),
+                                               C[e["ix"]], self.knots, exact_degree=e["degree"],
+                                               directions=(dC[cols][:, idx][:, :, idx], None))
+            if got is None:
+                return None
+            _, dEf, dK = got
+            dg[np.ravel(e["gains"])[:, None], cols] = dK.reshape(len(cols), -1).T
+            dg[np.asarray(e["constants"])[:, None], cols] = dEf.T
+        dsigma = np.einsum("uii->iu", dC) / (2.0 * sigma[:, None])
+        for kind, iz, ig, pr in self.suspension:
+            h = 1e-6 * sigma[iz]
+            slope = (self._suspension_gain(kind, pr, 0.0, sigma[iz] + h).gain -
+                     self._suspension_gain(kind, pr, 0.0, sigma[iz] - h).gain) / (2.0 * h)
+            dg[ig] += slope * dsigma[iz]
+        # the equivalent system's covariance and its derivative along every unknown
+        A, Y, Hz, _ = self._system(g)
+        dmats = self.matrix_derivatives(g)
+        used = np.flatnonzero(np.any(dg != 0.0, axis=1))
+        dM, dCm, dKm, dB0, dB1 = (np.tensordot(dg[used].T, dm[used], axes=1) for dm in dmats)
+        w2, w3, e_in, jw, _ = self._grid_constants()
+        nw, n = Y.shape
+
+        def times_y(D, V):                      # D (nu, n, k) applied to every row of V (nw, k): (nw, nu, n)
+            Dt = D.reshape(-1, D.shape[2]).T    # real: two real products (numpy's complex-by-real one is slow)
+            return (V.real @ Dt + 1j * (V.imag @ Dt)).reshape(nw, nu, n)
+        rhs = times_y(dB0, e_in) + jw[:, :, None] * times_y(dB1, e_in) - times_y(dKm, Y) \
+            - 1j * w3[:, :, :1] * times_y(dCm, Y)
+        if not self.mass_is_constant:
+            rhs += w2[:, :, :1] * times_y(dM, Y)
+        dY = np.linalg.solve(A, rhs.transpose(0, 2, 1)).transpose(0, 2, 1)                # (nw, nu, n)
+        Zq, Zv = self._z_split()
+        dHz = dY @ Zq.T + jw[:, :, None] * (dY @ Zv.T)                                    # (nw, nu, nz)
+        q = self._trapezoid_weights() * self.S                                            # (nw,)
+        # dC'_ab = sum_w q_w Re(dHz_a conj(Hz_b) + Hz_a conj(dHz_b)): one product over the frequencies
+        X = np.real((dHz * q[:, None, None]).reshape(nw, -1).T @ np.conj(Hz)).reshape(nu, nz, nz)
+        dCn = X + X.transpose(0, 2, 1)
+        Cn = np.real((Hz * q[:, None]).T @ np.conj(Hz))
+        F = np.empty(nu)
+        J = np.empty((nu, nu))
+        for b, _, entries in factors:
+            try:
+                Lc = np.linalg.cholesky(Cn[np.ix_(b, b)])
+            except np.linalg.LinAlgError:
+                return None
+            Li = np.linalg.inv(Lc)
+            P = Li @ dCn[:, b][:, :, b] @ Li.T
+            Phi = np.tril(P)
+            Phi[:, np.arange(len(b)), np.arange(len(b))] *= 0.5
+            dL = Lc @ Phi
+            ref = self._reference_scales()[b]
+            for u, j, k in entries:
+                if j == k:
+                    F[u] = np.log(Lc[j, j]) - x[u]
+                    J[u] = dL[:, j, j] / Lc[j, j]
+                else:
+                    F[u] = Lc[j, k] / ref[j] - x[u]
+                    J[u] = dL[:, j, k] / ref[j]
+        self._last_response = (g, Y, Hz, self.matrices(g))
+        return F, J - np.eye(nu)
+
+    def _trapezoid_weights(self) -> np.ndarray:
+        """The trapezoidal rule's weights on the frequency grid (:meth:`_integrate`'s rule as a vector)."""
+        q = self.__dict__.get("_trapezoid_q")
+        if q is None or len(q) != len(self.omega):
+            h = np.diff(self.omega)
+            q = np.zeros(len(self.omega))
+            q[:-1] += 0.5 * h
+            q[1:] += 0.5 * h
+            self._trapezoid_q = q
+        return q
 
     def refresh_jacobian(self, x):
         """``(F, J)`` at ``x`` with a fresh difference Jacobian when the last one given there was a Broyden update,
@@ -635,6 +847,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
         self.__dict__.pop("_element_cache", None)
         self.__dict__.pop("_broyden", None)
         self.__dict__.pop("_coefficient_tables", None)
+        self.__dict__.pop("_taylor_tables", None)
         self.__dict__.pop("_mean_map_cache", None)
 
     def case(self) -> dict:

@@ -41,7 +41,8 @@ from typing import Callable, Sequence
 import numpy as np
 from numpy.polynomial.hermite_e import hermegauss
 
-__all__ = ["GaussianGain", "gauss_hermite_rule", "gaussian_expectation", "MAX_RULE_ORDER", "MAX_NODES"]
+__all__ = ["GaussianGain", "gauss_hermite_rule", "gaussian_expectation", "polynomial_table_expectation",
+           "MAX_RULE_ORDER", "MAX_NODES"]
 
 #: the highest one-dimensional order: numpy's ``hermegauss`` overflows in its weights beyond about 370 points
 MAX_RULE_ORDER = 300
@@ -595,3 +596,118 @@ def gaussian_expectation(func: Callable, mean, cov, order: int = 8, *, method: s
                              f"element with kinks")
     return GaussianGain(mean_value=Ef, gain=K, order=orders[-1], error_estimate=est, n_evaluations=n_eval,
                         method=method, orders=tuple(orders))
+
+
+def polynomial_table_expectation(taylor: Callable, mean, cov, table_knots, *, exact_degree: int = 1,
+                                 order: int = 0, directions=None):
+    """:func:`gaussian_expectation` in closed form for an element read from a table in its first input and a
+    polynomial of total degree at most 2 in all the others (a wheel/rail element of the thesis level, or of the
+    general level with linear creep: ``Delta_3(y) psi``, the creepages' geometric coefficients times the motion),
+    and, given ``directions``, its exact derivatives (forward-mode differentiation of the same formulas).
+
+    It gives what ``gaussian_expectation(f, mean, cov, method="stein", table_input=0, table_knots=...,
+    exact_inputs=[1, ..., d-1], exact_degree=exact_degree, estimate=False)`` gives (to rounding), without evaluating
+    the element on the nodes.  With the table's input first in the block root of ``cov`` (``z_0 = mu_0 + L_00 x_0``,
+    ``L_00^2 = S_00``) the other inputs are ``v = m(x_0) + L_vv x_v``, ``m(x_0) = mu_v + L_v0 x_0`` with
+    ``L_v0 = S_v0 / L_00`` and ``L_vv L_vv^T = S_c = S_vv - L_v0 L_v0^T`` (the covariance given the table's input).
+    On a knot y_k the element is ``h = a_k + B_k v + v^T Q_k v / 2`` (its value, gradient and Hessian in ``v`` at
+    ``v = 0``), and the rule in ``x_v`` (exact to degree 3, second moments I) integrates it exactly:
+
+        E[h | x_0k] = c_k = a_k + B_k m_k + m_k^T Q_k m_k / 2 + tr(Q_k S_c) / 2,
+        E[h x_v^T | x_0k] = (B_k + m_k^T Q_k) L_vv,
+
+    so that, with the trapezoidal rule's weights w_k on the knots, ``E[h] = sum_k w_k c_k`` and the regression form
+    of the gain is ``K_v = sbar = sum_k w_k (B_k + m_k^T Q_k)``, ``K_0 = (beta - sbar L_v0) / L_00``,
+    ``beta = Cov_w(c, x_0) / Var_w(x_0)``.  Neither depends on the choice of ``L_vv``.
+
+    Parameters
+    ----------
+    taylor : callable
+        ``taylor(y)`` for the table input's values ``y`` (the rule's nodes, shape ``(K,)``) returns
+        ``(a, B, Q)`` of shapes ``(K, m)``, ``(K, m, r)`` and ``(K, m, r, r)`` (``Q`` may be None for degree 1),
+        r = d - 1, or None when it cannot (nodes off the table's knots); then this function returns None and the
+        caller integrates the element itself.
+    mean, cov
+        As for :func:`gaussian_expectation` (``d >= 2``).
+    table_knots : array_like
+        The knots of the table input.
+    exact_degree : {1, 2}
+    order : int
+        Reported as the result's ``order`` (the rule's order in a non-polynomial input, none here).
+    directions : (array_like, array_like), optional
+        ``(dcov, dmean)`` of shapes ``(D, d, d)`` and ``(D, d)`` (``dmean`` may be None: zero): the function then
+        also returns the derivatives of ``mean_value`` and ``gain`` along each direction.
+
+    Returns
+    -------
+    GaussianGain or None, or (GaussianGain, d_mean_value (D, m), d_gain (D, m, d)) with ``directions``
+        ``error_estimate`` NaN (as with ``estimate=False``); ``n_evaluations`` the nodes the rule would evaluate.
+    """
+    if exact_degree not in (1, 2):
+        raise ValueError(f"exact_degree must be 1 or 2 for the closed form, got {exact_degree!r}")
+    mu, S, _, _ = _sqrt_cov(mean, cov)
+    d = mu.shape[0]
+    if d < 2:
+        raise ValueError("the closed form needs at least one polynomial input besides the table's")
+    if not S[0, 0] > 0:
+        raise ValueError("input 0 (read from a table) has zero variance; the rule on its knots needs a positive one")
+    L00 = math.sqrt(S[0, 0])
+    Lv0 = S[1:, 0] / L00
+    Sc = S[1:, 1:] - np.outer(Lv0, Lv0)
+    x0, w = _knot_rule(np.asarray(table_knots, dtype=float), mu[0], L00)
+    got = taylor(mu[0] + L00 * x0)
+    if got is None:
+        return None
+    a, B, Q = got
+    r = d - 1
+    K_n, m = a.shape
+    m_k = mu[1:][None, :] + x0[:, None] * Lv0[None, :]              # (K, r): the polynomial inputs' means
+    if Q is None:
+        slope = B
+        c = a + (B @ m_k[:, :, None])[..., 0]
+    else:
+        Qm = (Q.reshape(K_n, m * r, r) @ m_k[:, :, None]).reshape(K_n, m, r)
+        slope = B + Qm                                                  # (K, m, r): B_k + m_k^T Q_k
+        c = a + ((B + 0.5 * Qm) @ m_k[:, :, None])[..., 0] + 0.5 * (Q.reshape(K_n, m, r * r) @ Sc.ravel())
+    Ef = w @ c
+    xb = w @ x0
+    xc = x0 - xb
+    V = w @ (xc * xc)
+    beta = ((c - Ef).T * w) @ xc / V
+    sbar = (w @ slope.reshape(K_n, -1)).reshape(m, r)
+    K = np.empty((m, d))
+    K[:, 0] = (beta - sbar @ Lv0) / L00
+    K[:, 1:] = sbar
+    n_nodes = len(x0) * (2 * r if r >= 2 else 2)
+    out = GaussianGain(mean_value=Ef, gain=K, order=order, error_estimate=float("nan"), n_evaluations=n_nodes,
+                       method="stein", orders=(order,))
+    if directions is None:
+        return out
+    dS, dmu = directions
+    dS = np.asarray(dS, dtype=float)
+    D = dS.shape[0]
+    dmu = np.zeros((D, d)) if dmu is None else np.asarray(dmu, dtype=float)
+    dL00 = dS[:, 0, 0] / (2.0 * L00)                                                   # (D,)
+    dLv0 = (dS[:, 1:, 0] - dL00[:, None] * Lv0[None, :]) / L00                          # (D, r)
+    dSc = dS[:, 1:, 1:] - dLv0[:, :, None] * Lv0[None, None, :] - Lv0[None, :, None] * dLv0[:, None, :]
+    dx0 = -(dmu[:, :1] + dL00[:, None] * x0[None, :]) / L00                              # (D, K): the knots fixed
+    dlw = -x0[None, :] * dx0                  # d log of the unnormalised weights (the trapezoid's 1/L00 cancels)
+    dw = w[None, :] * (dlw - (dlw @ w)[:, None])
+    dm = dmu[:, None, 1:] + dLv0[:, None, :] * x0[None, :, None] + Lv0[None, None, :] * dx0[:, :, None]
+    dc = (slope[None] @ dm[..., None])[..., 0]                                          # (D, K, m)
+    if Q is not None:
+        dc = dc + 0.5 * (Q.reshape(K_n * m, r * r) @ dSc.reshape(D, r * r).T).T.reshape(D, K_n, m)
+        dslope = (Q.reshape(K_n, m * r, r)[None] @ dm[..., None]).reshape(D, K_n, m, r)
+    dEf = dw @ c + np.swapaxes(dc, 1, 2) @ w
+    dxb = dw @ x0 + dx0 @ w
+    dxc = dx0 - dxb[:, None]
+    dN = (dw * xc[None, :] + dxc * w[None, :]) @ (c - Ef) + np.swapaxes(dc - dEf[:, None, :], 1, 2) @ (w * xc)
+    dV = dw @ (xc * xc) + 2.0 * dxc @ (w * xc)
+    dbeta = (dN - beta[None, :] * dV[:, None]) / V
+    dsbar = (dw @ slope.reshape(K_n, -1)).reshape(D, m, r)
+    if Q is not None:
+        dsbar = dsbar + np.tensordot(w, dslope, axes=([0], [1]))
+    dK = np.empty((D,) + K.shape)
+    dK[:, :, 0] = (dbeta - dsbar @ Lv0 - dLv0 @ sbar.T) / L00 - K[None, :, 0] * (dL00 / L00)[:, None]
+    dK[:, :, 1:] = dsbar
+    return out, dEf, dK
