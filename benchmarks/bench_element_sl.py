@@ -9,6 +9,9 @@ level and at the general level (linear creep), both by the element route, and th
 describing functions of the same geometry) beside them.  The general level's model is generated into
 the user cache when needed; its compiled element functions are built before the timing.
 
+Then ``railgen stability`` over 15 speeds (30:100:5 mph) at the general level against the thesis level (issue 23:
+within 3x), each command run once as a user runs it (a fresh process: imports and model loading included).
+
 Last, the general level with the heuristic saturation creep law (issue 23: 10 s or less at 40 mph, its quadrature
 error estimate reported and no larger than before): the direct solve at 40 mph, best of two, with every wheel/rail
 element's error estimate (against the order 2n + 1 rule and every second knot) and its largest gain.
@@ -46,6 +49,17 @@ def main():
         print(f"{label:22s} thesis: elements {t_th:7.3f} s, tables {t_tab:6.3f} s, ratio {t_th / t_tab:5.2f}x "
               f"(issue 23: within 3x)   general (elements) {t_ge:7.3f} s, {t_ge / t_th:5.2f}x the thesis level   "
               f"status {r_th.status}/{r_ge.status}")
+    import subprocess
+    import sys
+    import time
+    times = {}
+    for level in ("thesis", "general"):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "railgen", "stability", "--level", level, "--speeds-mph", "30:100:5"],
+                       check=True, capture_output=True)
+        times[level] = time.perf_counter() - t0
+    print(f"railgen stability --speeds-mph 30:100:5: thesis {times['thesis']:.2f} s, general {times['general']:.2f} s, "
+          f"ratio {times['general'] / times['thesis']:.2f}x (issue 23: within 3x)")
     saturated = _general("heuristic_saturation")
     statlin(saturated, geometry=geometry, route="elements", speed_mph=40.0)      # compiles its elements once
     t_sat, r_sat = best_of(lambda: statlin(saturated, geometry=geometry, route="elements", speed_mph=40.0), repeat=2)

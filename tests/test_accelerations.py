@@ -26,6 +26,9 @@ from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
 from railgen.solvers.simulation.statistics import remove_transient
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("accelerations")
+
 _spec = importlib.util.spec_from_file_location(
     "railgen_docs_accelerations", Path(__file__).resolve().parents[1] / "docs" / "scripts" / "accelerations.py")
 acc = importlib.util.module_from_spec(_spec)

@@ -13,6 +13,9 @@ from railgen.solvers.modes import track_modes
 from railgen.solvers.sl.statlin import StatisticalLinearization, statlin
 from railgen.solvers.stability.sweep import stability_sweep
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("branch")
+
 HALF = load_model("sdp40_half_thesis")
 FULL = load_model("sdp40_full_thesis")
 SPEEDS = [float(v) for v in np.arange(30.0, 130.1, 5.0)]

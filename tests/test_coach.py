@@ -19,6 +19,9 @@ from railgen.derivation.generate import generate
 from railgen.models import load_model
 from railgen.solvers.simulation.simulate import linear_geometry_table
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("coach")
+
 R = runpy.run_path(str(Path(__file__).with_name("coach_reference.py")))
 IN_PER_M = 1 / 0.0254
 UREG = pint.UnitRegistry()

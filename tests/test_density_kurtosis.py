@@ -15,6 +15,9 @@ from railgen.models import load_model
 from railgen.solvers.sl.describing import trapezoid_shape, trapezoidal_density
 from railgen.studies.specs import geometry_from_spec
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("density_kurtosis")
+
 _spec = importlib.util.spec_from_file_location(
     "railgen_docs_density_kurtosis",
     Path(__file__).resolve().parents[1] / "docs" / "scripts" / "density_kurtosis.py")

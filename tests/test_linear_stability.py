@@ -26,6 +26,9 @@ from railgen.models import builtin_description_raw, load_model
 from railgen.solvers.stability.linear_stability import linear_stability
 from railgen.solvers.simulation.simulate import linear_geometry_table
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("linear_stability")
+
 HERE = Path(__file__).parent
 SEED = runpy.run_path(str(HERE / "seed_vehicle_equations.py"))
 APPX = runpy.run_path(str(HERE / "test_generated_vs_appendix_b.py"))

@@ -24,6 +24,9 @@ from railgen.solvers.contact.contact_tables import read_rsgeo
 from railgen.solvers.stability.linear_stability import linear_stability
 from railgen.studies.specs import geometry_from_spec
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("peer_vehicle")
+
 DATA = Path(__file__).with_name("data") / "dytsi"
 MPH_PER_MS = 1 / 0.44704
 IN = 0.0254                      # m per in

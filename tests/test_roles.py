@@ -12,6 +12,9 @@ import railgen
 from railgen.models import load_model
 from railgen.studies.specs import geometry_from_spec
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("roles")
+
 ROOT = Path(__file__).resolve().parents[1]
 CHECKED = sorted((ROOT / "solvers").rglob("*.py")) + sorted((ROOT / "railgen" / "studies").glob("*.py")) \
     + sorted((ROOT / "railgen" / "plots").glob("*.py"))

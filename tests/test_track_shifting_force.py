@@ -9,6 +9,9 @@ from railgen.solvers.standards.running_stability import (N_PER_LBF, simulation_r
 from railgen.solvers.simulation.simulate import simulate
 from railgen.studies.specs import geometry_from_spec
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("track_shifting_force")
+
 
 @pytest.fixture(scope="module")
 def half():

@@ -13,6 +13,9 @@ import sympy as sp
 from railgen.derivation.description import DescriptionError, builtin_description, parse_description
 from railgen.derivation.vehicle import assemble
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("vehicle_elements")
+
 
 @pytest.fixture(scope="module")
 def coach_half():

@@ -7,6 +7,9 @@ from scipy import integrate, special
 
 from railgen.cli import main
 
+#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
+pytestmark = pytest.mark.xdist_group("verify_cases")
+
 NAMES = ["duffing_gaussian_lambda_0.1", "duffing_gaussian_lambda_1", "duffing_gaussian_lambda_10",
          "duffing_exact_pdf_lambda_0.1", "duffing_exact_pdf_lambda_1", "duffing_exact_pdf_lambda_10",
          "clearance_gaussian_k10_d1", "clearance_exact_pdf_k10_d1"]
