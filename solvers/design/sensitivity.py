@@ -204,16 +204,16 @@ def _gain_parameter_partials(problem, sigma, dg_ds):
 
 def _variance_derivatives(problem, sigma, D):
     """At rms ``sigma``: var (nz), d var / dp at fixed gains (nz, n_p), d var / d gains (nz, n_gains), the gains and
-    the response (A, Y, Hz, mats); ``D`` is d[M C K B0 B1]/dp at the gains, (n, 3n + 2m, n_p)."""
+    the response (the resolvent, Y, Hz, mats); ``D`` is d[M C K B0 B1]/dp at the gains, (n, 3n + 2m, n_p)."""
     fns = parameter_derivative_functions(problem.model)
     gains = problem.gains(sigma)
-    A, Y, Hz, mats = problem._system(gains)
+    resolvent, Y, Hz, mats = problem._system(gains)
     var = problem._integrate(np.abs(Hz) ** 2)
     n, m, w = problem.n, problem.m, problem.omega
     _, _, e, jw, zin = problem._grid_constants()
     Zq, Zv = problem._z_split()
     Zw = Zq[None] + jw[:, :, None] * Zv[None]                                           # (nw, nz, n)
-    lam = np.linalg.solve(np.swapaxes(A, 1, 2), np.swapaxes(np.conj(Hz)[:, :, None] * Zw, 1, 2))   # (nw, n, nz)
+    lam = resolvent.solve_transposed(np.swapaxes(np.conj(Hz)[:, :, None] * Zw, 1, 2))                   # (nw, n, nz)
     n_p = len(problem.p)
     dM, dC, dK, dB0, dB1 = (D[:, :n], D[:, n:2 * n], D[:, 2 * n:3 * n], D[:, 3 * n:3 * n + m], D[:, 3 * n + m:])
     # delays: d e / dp = -jw e dtau/dp
@@ -253,7 +253,7 @@ def _variance_derivatives(problem, sigma, D):
     rg = (dee @ ew.T - dq @ Yw.T).T.reshape(len(w), len(used), n).transpose(0, 2, 1)          # (nw, n, n_g)
     Gg = 2.0 * np.real(np.swapaxes(lam, 1, 2) @ rg)
     dvar_dg = problem._integrate(Gg.reshape(len(w), -1)).reshape(nz, len(used))
-    return var, dvar_dp, dvar_dg, gains, (A, Y, Hz, mats), (r, rg)
+    return var, dvar_dp, dvar_dg, gains, (resolvent, Y, Hz, mats), (r, rg)
 
 
 def _einsum(spec, *operands):
@@ -339,7 +339,7 @@ def sl_sensitivity(problem, sigma=None, *, parameters=None, mode="least_damped",
     # d[M C K B0 B1]/dp at fixed gains, (n, 3n + 2m, n_p)
     D = _dense(parameter_derivative_functions(problem.model)["eqlin_p"], gains, problem.p, problem.V)[0] \
         .reshape(3 * n + 2 * m, n, n_p).transpose(1, 0, 2)
-    var, dvar_dp, dvar_dg, gains, (A, Y, Hz, mats), (r, rg) = _variance_derivatives(problem, sigma, D)
+    var, dvar_dp, dvar_dg, gains, (resolvent, Y, Hz, mats), (r, rg) = _variance_derivatives(problem, sigma, D)
     dg_ds = problem.gain_derivative(sigma)                     # d g_j / d sigma_owner(j)
     dg_dp = _gain_parameter_partials(problem, sigma, dg_ds)
     # the case's own parameters beside the model's: the track amplitude (var ~ A_a at fixed gains) and, for the
@@ -364,7 +364,7 @@ def sl_sensitivity(problem, sigma=None, *, parameters=None, mode="least_damped",
     dlam = mode_derivative(M, C, K, lam, dM, dC, dK)
     # accelerations: dY = A^-1 (r_p + r_g dg), var_a = int S w^4 |Y_k|^2
     R = np.concatenate([r, np.zeros(r.shape[:2] + (n_x,))], axis=2) + _einsum("wag,gp->wap", rg, dg_total)
-    dY = np.linalg.solve(A, R)
+    dY = resolvent.solve(R)
     acc_rows, acc_values, acc_names = [], [], []
     w4 = problem.omega[:, None] ** 4
     for k, label in problem.acceleration_outputs():

@@ -739,7 +739,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                      self._suspension_gain(kind, pr, 0.0, sigma[iz] - h).gain) / (2.0 * h)
             dg[ig] += slope * dsigma[iz]
         # the equivalent system's covariance and its derivative along every unknown
-        A, Y, Hz, _ = self._system(g)
+        R, Y, Hz, _ = self._system(g)
         dmats = self.matrix_derivatives(g)
         used = np.flatnonzero(np.any(dg != 0.0, axis=1))
         dM, dCm, dKm, dB0, dB1 = (np.tensordot(dg[used].T, dm[used], axes=1) for dm in dmats)
@@ -753,7 +753,7 @@ class ElementStatisticalLinearization(StatisticalLinearization):
             - 1j * w3[:, :, :1] * times_y(dCm, Y)
         if not self.mass_is_constant:
             rhs += w2[:, :, :1] * times_y(dM, Y)
-        dY = np.linalg.solve(A, rhs.transpose(0, 2, 1)).transpose(0, 2, 1)                # (nw, nu, n)
+        dY = R.solve(rhs.transpose(0, 2, 1)).transpose(0, 2, 1)                          # (nw, nu, n)
         Zq, Zv = self._z_split()
         dHz = dY @ Zq.T + jw[:, :, None] * (dY @ Zv.T)                                    # (nw, nu, nz)
         q = self._trapezoid_weights() * self.S                                            # (nw,)
@@ -783,17 +783,6 @@ class ElementStatisticalLinearization(StatisticalLinearization):
                     J[u] = dL[:, j, k] / ref[j]
         self._last_response = (g, Y, Hz, self.matrices(g))
         return F, J - np.eye(nu)
-
-    def _trapezoid_weights(self) -> np.ndarray:
-        """The trapezoidal rule's weights on the frequency grid (:meth:`_integrate`'s rule as a vector)."""
-        q = self.__dict__.get("_trapezoid_q")
-        if q is None or len(q) != len(self.omega):
-            h = np.diff(self.omega)
-            q = np.zeros(len(self.omega))
-            q[:-1] += 0.5 * h
-            q[1:] += 0.5 * h
-            self._trapezoid_q = q
-        return q
 
     def refresh_jacobian(self, x):
         """``(F, J)`` at ``x`` with a fresh difference Jacobian when the last one given there was a Broyden update,

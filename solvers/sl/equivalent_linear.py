@@ -48,6 +48,58 @@ _TABLE_INDEX = {g: GAIN_COLUMNS.index(c) for g, c in zip(_GEOMETRY_ORDER, ("lamb
                                                                             "k_delta2"))}
 
 
+#: grids of at least this many frequencies take the modal resolvent (the dense grid; the thesis grid's 50 points
+#: are solved directly, as in every release before)
+_MODAL_FROM = 200
+#: the largest condition number of the eigenvectors for which the modal resolvent is used (its rounding error is
+#: about this times the machine epsilon); beyond it, and for a singular mass matrix, the direct solve
+_MODAL_COND = 1e8
+
+
+class _Resolvent:
+    """A(w)^-1 for A(w) = K - w^2 M + jw C at every grid frequency: ``solve(R)`` = A^-1 R and
+    ``solve_transposed(R)`` = A^-T R for R of shape (nw, n, k).
+
+    Direct: a stacked LU solve at every frequency (``A`` of shape (nw, n, n)).  Modal (:meth:`modal`): from one
+    eigendecomposition of the first-order form, [[0, I], [-M^-1 K, -M^-1 C]] = V diag(lambda) V^-1, the resolvent
+    is A(s)^-1 = Phi diag(1 / (s - lambda)) Psi with Phi = V[:n] and Psi = V^-1[:, n:] M^-1, so a grid of many
+    frequencies costs one eigendecomposition and products instead of one solve per frequency."""
+
+    def __init__(self, A=None, phi=None, psi=None, d=None):
+        self.A, self.phi, self.psi, self.d = A, phi, psi, d
+
+    @classmethod
+    def modal(cls, M, C, K, s):
+        """The modal resolvent at s = jw, or None where it would not be accurate (a singular mass matrix, or
+        eigenvectors whose condition number exceeds :data:`_MODAL_COND`)."""
+        n = K.shape[0]
+        try:
+            Mi = np.linalg.inv(M)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(Mi)) or np.linalg.cond(M) > 1e12:
+            return None
+        first = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
+        lam, V = np.linalg.eig(first)
+        try:
+            Vi = np.linalg.inv(V)
+        except np.linalg.LinAlgError:
+            return None
+        if np.linalg.norm(V, 1) * np.linalg.norm(Vi, 1) > _MODAL_COND:
+            return None
+        return cls(phi=V[:n], psi=Vi[:, n:] @ Mi, d=1.0 / (s[:, None] - lam[None, :]))
+
+    def solve(self, R):
+        if self.A is not None:
+            return np.linalg.solve(self.A, R)
+        return self.phi @ (self.d[:, :, None] * (self.psi @ R))
+
+    def solve_transposed(self, R):
+        if self.A is not None:
+            return np.linalg.solve(np.swapaxes(self.A, 1, 2), R)
+        return self.psi.T @ (self.d[:, :, None] * (self.phi.T @ R))
+
+
 def thesis_grid() -> tuple[np.ndarray, str]:
     """Chapter 5's grid: 0.4-10 Hz, 50 points equally spaced in log10, trapezoidal rule."""
     return np.logspace(np.log10(0.4), np.log10(10.0), 50), "thesis"
@@ -260,28 +312,43 @@ class EquivalentLinearization:
         return None
 
     def _system(self, gains):
-        """A = K - w^2 M + jw C at every grid frequency, the states' and z's transfer functions (one stacked solve)."""
+        """The resolvent A^-1, A = K - w^2 M + jw C at every grid frequency (:class:`_Resolvent`), and the states'
+        and z's transfer functions: ``(resolvent, Y, Hz, (M, C, K, B0, B1))``."""
         M, C, K, B0, B1 = self.matrices(gains)
         w2, w3, e, jw, zin = self._grid_constants()
-        A = np.empty((len(self.omega),) + K.shape, dtype=complex)
-        w2M = self.__dict__.get("_w2M")
-        if w2M is None or w2M[0] is not self.omega:
-            # w^2 M once per grid when M does not depend on the gains
-            w2M = (self.omega, w2 * M[None]) if self.mass_is_constant else (None, w2 * M[None])
-            if w2M[0] is not None:
-                self._w2M = w2M
-        np.subtract(K[None], w2M[1], out=A.real)
-        np.multiply(w3, C[None], out=A.imag)
         rhs = e @ B0.T + jw * (e @ B1.T)
-        Y = np.linalg.solve(A, rhs[..., None])[..., 0]                                  # (nw, n)
+        R = _Resolvent.modal(M, C, K, jw[:, 0]) if len(self.omega) >= _MODAL_FROM else None
+        if R is None:
+            A = np.empty((len(self.omega),) + K.shape, dtype=complex)
+            w2M = self.__dict__.get("_w2M")
+            if w2M is None or w2M[0] is not self.omega:
+                # w^2 M once per grid when M does not depend on the gains
+                w2M = (self.omega, w2 * M[None]) if self.mass_is_constant else (None, w2 * M[None])
+                if w2M[0] is not None:
+                    self._w2M = w2M
+            np.subtract(K[None], w2M[1], out=A.real)
+            np.multiply(w3, C[None], out=A.imag)
+            R = _Resolvent(A)
+        Y = R.solve(rhs[..., None])[..., 0]                                              # (nw, n)
         Zq, Zv = self._z_split()
         Hz = Y @ Zq.T + (jw * Y) @ Zv.T + zin
-        return A, Y, Hz, (M, C, K, B0, B1)
+        return R, Y, Hz, (M, C, K, B0, B1)
 
     def response(self, gains):
         """Transfer functions of the states and of z at every grid frequency: (Y, Hz, (M, C, K, B0, B1))."""
         _, Y, Hz, mats = self._system(gains)
         return Y, Hz, mats
+
+    def _trapezoid_weights(self) -> np.ndarray:
+        """The trapezoidal rule's weights on the frequency grid (:meth:`_integrate`'s rule as a vector)."""
+        q = self.__dict__.get("_trapezoid_q")
+        if q is None or len(q) != len(self.omega):
+            h = np.diff(self.omega)
+            q = np.zeros(len(self.omega))
+            q[:-1] += 0.5 * h
+            q[1:] += 0.5 * h
+            self._trapezoid_q = q
+        return q
 
     def _integrate(self, H2):
         """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
@@ -409,7 +476,7 @@ class EquivalentLinearization:
         sigma = np.exp(x)
         gains = self.gains(sigma)
         dg = self.gain_derivative(sigma, side=side)
-        A, Y, Hz, mats = self._system(gains)
+        R, Y, Hz, mats = self._system(gains)
         self._last_response = (gains, Y, Hz, mats)
         var = self._integrate(np.abs(Hz) ** 2)
         F = 0.5 * np.log(var) - x
@@ -421,14 +488,22 @@ class EquivalentLinearization:
         # r_j = dB_j e - dA_j Y for all used gains at once: [B0 B1 K C M]-derivatives stacked as (n_used n) rows
         Yw = np.concatenate([Y, jw * Y] + ([] if self.mass_is_constant else [-(w**2)[:, None] * Y]), axis=1)
         ew = np.concatenate([e, jw * e], axis=1)
-        r = (de @ ew.T - dq @ Yw.T).T.reshape(len(w), len(used), n).transpose(0, 2, 1)     # (nw, n, n_used)
-        Zq, Zv = self._z_split()
-        Zw = Zq[None] + jw[:, :, None] * Zv[None]                                          # (nw, nz, n)
-        rhs = np.swapaxes(np.conj(Hz)[:, :, None] * Zw, 1, 2)                             # (nw, n, nz)
-        lam = np.linalg.solve(np.swapaxes(A, 1, 2), rhs)                                  # (nw, n, nz)
-        Gw = 2.0 * np.real(np.swapaxes(lam, 1, 2) @ r)                                    # (nw, nz, n_used)
+        Zw = self.__dict__.get("_Zw")
+        if Zw is None or Zw[0] is not self.omega:
+            Zq, Zv = self._z_split()
+            Zw = self._Zw = (self.omega, np.swapaxes(Zq[None] + jw[:, :, None] * Zv[None], 1, 2))   # (nw, n, nz)
+        rhs = Zw[1] * np.conj(Hz)[:, None, :]                                             # (nw, n, nz)
+        lam = R.solve_transposed(rhs)                                                     # (nw, n, nz)
+        # sum_w q_w S_w lam_w^T r_w with r_w = dB_j e_w - dA_j Y_w: the sums over the frequencies first (two
+        # products with the adjoint), then the derivative blocks (rows gain j, equation a)
         nz = len(var)
-        dvar_dg = self._integrate(Gw.reshape(len(w), -1)).reshape(nz, len(used))
+        Lq = (lam * (self._trapezoid_weights() * self.S)[:, None, None]).reshape(len(w), n * nz)
+        P = (Lq.T @ ew).reshape(n, nz, -1)                                                # (a, i, c)
+        Qy = (Lq.T @ Yw).reshape(n, nz, -1)
+        de3 = de.toarray().reshape(len(used), n, P.shape[2])                              # (j, a, c)
+        dq3 = dq.toarray().reshape(len(used), n, Qy.shape[2])
+        dvar_dg = 2.0 * np.real(np.tensordot(P, de3, axes=([0, 2], [1, 2])) -
+                                np.tensordot(Qy, dq3, axes=([0, 2], [1, 2])))             # (nz, n_used)
         D = np.zeros((nz, nz))
         np.add.at(D.T, np.asarray(self.gain_owner)[used], (dvar_dg * dg[used]).T)
         J = D * sigma[None, :] / (2.0 * var[:, None]) - np.eye(nz)
