@@ -43,7 +43,11 @@ def cached_model(folder: str):
 
 def _end_with_parent(parent: int) -> None:
     """Worker initializer: on Linux, have the kernel send SIGTERM to this worker when its parent ends (and end now
-    if the parent is already gone); elsewhere the parent's own shutdown is the only guard."""
+    if the parent is already gone); elsewhere the parent's own shutdown is the only guard.  Each worker's BLAS runs
+    one thread (as joblib's workers do): the workers already fill the cores, and BLAS threads that wait for work on
+    the small matrices of a case take cycles from the other workers."""
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)
     if sys.platform.startswith("linux"):
         import ctypes
         import signal

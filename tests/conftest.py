@@ -9,6 +9,15 @@ import pytest
 # the tests never read or write the user's own cache of generated models and compiled code: one cache per session
 os.environ["RAILGEN_CACHE"] = tempfile.mkdtemp(prefix="railgen-test-cache-")
 
+# one BLAS thread in each test process and in the commands it starts: the xdist workers already fill the cores, and
+# a BLAS thread waiting for work on the models' small matrices takes a core from the other worker (measured: the
+# optimizer's test used 103 s of CPU in 52 s alone, 50 s with one thread)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+from threadpoolctl import threadpool_limits  # noqa: E402  (after the variables, for a BLAS not loaded yet)
+
+threadpool_limits(1)
+
 
 def _linear_suspension_raw(extra_parameters=None):
     """The built-in SDP40 description with every nonlinear element replaced by its linear counterpart (a change of

@@ -26,8 +26,15 @@ every element, and the rms of every other input, must reproduce themselves.  In 
 unknowns are, per element, the Cholesky factor of its inputs' covariance as ``[log L_kk; L_jk / ref_j]``, so the
 Newton solver, the
 continuation in speed and the stability analysis of the thesis's SL (:mod:`railgen.solvers.sl.fixed_point`,
-:mod:`railgen.solvers.sl.continuation`, :mod:`railgen.solvers.stability.sweep`) take this problem as they take that one; its
-Jacobian is by differences (the gains are integrals of tables, not closed forms).
+:mod:`railgen.solvers.sl.continuation`, :mod:`railgen.solvers.stability.sweep`) take this problem as they take that one.
+
+An element that is a polynomial of degree <= 2 in every input but the excursion (the thesis level, and the general
+level with linear creep) has its expectations in closed form from its value, gradient and Hessian on the knots
+(:func:`railgen.solvers.sl.gaussian_gains.polynomial_table_expectation`, the same numbers as the rule on its nodes),
+and then, on a mirror-symmetric geometry, the condition has an exact Jacobian (:meth:`ElementStatisticalLinearization.
+_exact_log_jacobian`: forward-mode derivatives of the closed forms, the transfer functions' sensitivity, the
+Cholesky factor's derivative).  Elsewhere (a saturated creep force, an asymmetric geometry) the Jacobian is by
+differences, with Broyden updates between fresh ones.
 """
 from __future__ import annotations
 
