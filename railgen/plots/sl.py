@@ -206,17 +206,31 @@ def plot_psd_comparison(psd: dict, folder=None, stem="psd_sl_vs_simulation", nam
     """
     names = names or list(psd)
     axes = _grid_axes(len(names), axes)
+    band = (0.3, 12.0)
+
+    def shown(f):
+        """The points inside the band shown and one on each side (the y axis scales to what is seen; a
+        simulation's PSD up to its Nyquist frequency spans decades more than the band, and as many log ticks)."""
+        f = np.asarray(f, dtype=float)
+        inside = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+        if not len(inside):
+            return slice(0, 0)
+        return slice(max(inside[0] - 1, 0), inside[-1] + 2)
+
     for ax, k in zip(axes.ravel(), names):
         d = psd[k]
         sim = d.get("simulation")
         if sim is not None:
             f = np.asarray(sim["frequency_hz"])
-            ax.fill_between(f, sim["lower90"], sim["upper90"], color="0.8", label="simulation 90 %")
-            ax.loglog(f, sim["psd"], "k", lw=0.8, label="simulation")
+            cut = shown(f)
+            ax.fill_between(f[cut], np.asarray(sim["lower90"])[cut], np.asarray(sim["upper90"])[cut], color="0.8",
+                            label="simulation 90 %")
+            ax.loglog(f[cut], np.asarray(sim["psd"])[cut], "k", lw=0.8, label="simulation")
         for key, val in d.items():
             if key != "simulation":
-                ax.loglog(val["frequency_hz"], val["psd"], label=f"SL {key}")
-        ax.set_xlim(0.3, 12)
+                cut = shown(val["frequency_hz"])
+                ax.loglog(np.asarray(val["frequency_hz"])[cut], np.asarray(val["psd"])[cut], label=f"SL {key}")
+        ax.set_xlim(*band)
         ax.set_title(k, fontsize=9)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"PSD [{unit_of(k)}^2/Hz]")
