@@ -63,15 +63,11 @@ class DescriptionError(ValueError):
         self.source, self.entry = source, entry
 
 
-_ureg = None
-
-
 def _units():
-    global _ureg
-    if _ureg is None:
-        import pint
-        _ureg = pint.UnitRegistry()
-    return _ureg
+    """pint's registry: the one :func:`railgen.units.unit_registry` makes for the whole package (a registry costs
+    a fifth of a second to make, and quantities of two registries do not mix)."""
+    from railgen.units import unit_registry
+    return unit_registry()
 
 
 def _generic(q, source: str, entry: str) -> float:

@@ -6,6 +6,9 @@ import pytest
 from railgen.cli import main
 from railgen.derivation.levels import LEVELS
 
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
+
 
 @pytest.mark.parametrize("fmt", ["text", "latex", "markdown"])
 @pytest.mark.parametrize("name", list(LEVELS))

@@ -11,6 +11,9 @@ from railgen.derivation import symbols as S
 from railgen.derivation.levels import named_definitions
 from railgen.models import StaleModelError, ModelError, load_model
 
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
+
 
 def _linear_geometry(model, lam=0.12, Delta=2.4, a1=0.04):
     """A table of a linear profile (A.8.17): r = r0 +- lambda dy, delta = delta0 +- (Delta/a) dy, phi = (a1/a) dy;

@@ -11,6 +11,9 @@ from railgen.solvers.sl.geometry_gains import describing_table
 from railgen.solvers.simulation.simulate import linear_geometry_table
 from railgen.solvers.sl.statlin import statlin
 
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
+
 MODEL = load_model("sdp40_half_thesis")
 A = dict(zip(MODEL.parameter_names, MODEL.parameters()))["a"]
 

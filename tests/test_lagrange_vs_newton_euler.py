@@ -1,4 +1,5 @@
 """Newton-Euler (angular momentum rate) and Lagrange (kinetic energy) give the same inertial and gyroscopic terms."""
+import pytest
 import sympy as sp
 
 from railgen.derivation import lagrange as L
@@ -7,6 +8,9 @@ from railgen.derivation.axes import axes as ax
 from railgen.derivation.kinematics import angular_momentum_rate, betadot
 from railgen.derivation.ordering import SMALL_ANGLES, truncate
 from railgen.derivation.wheelset import general_equations
+
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
 
 H_RATE = angular_momentum_rate()
 

@@ -12,8 +12,9 @@ from railgen.derivation import symbols as S
 from railgen.derivation.creep import (POLACH_DRY, creep_law, polach_factor, polach_forces, polach_forces_numeric,
                                       polach_friction, polach_friction_numeric, saturated_forces_numeric, slip_norm)
 
-#: its module-scoped fixtures are made once: every test of the module runs on one xdist worker
-pytestmark = pytest.mark.xdist_group("polach")
+#: its module-scoped fixtures and the symbolic derivation (cached in the process) are made once: the
+#: derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
 
 # one wheel of the SDP40 (railgen/data/sdp40.toml): Kalker coefficients [lbf, lbf in], normal load [lbf]
 F11, F12, F33 = 3.59e6, 4.524e5, 4.055e6

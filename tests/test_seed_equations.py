@@ -4,6 +4,7 @@ The printed equations are transcribed independently in ``tests/seed_equations.py
 a correct derivation the test says so, shows that the disagreement is exactly the suspected typo, and gives a second
 argument (a neighbouring equation, units, a special case) for the derivation.
 """
+import functools
 import runpy
 from pathlib import Path
 
@@ -17,10 +18,19 @@ from railgen.derivation.kinematics import contact_arm_left, contact_arm_right, r
 from railgen.derivation.levels import derive, named_definitions
 from railgen.derivation.wheelset import Fz_star, Mphi_star, normal_loads, normal_load_problem
 
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
+
 SEED = runpy.run_path(str(Path(__file__).with_name("seed_equations.py")))
 EQ = SEED["EQUATIONS"]
 PRINTED_DEFS = dict(SEED["DEFINITIONS_BY_FUNCTION"])
-DERIVED_DEFS = named_definitions()
+
+
+@functools.lru_cache(maxsize=None)
+def derived_defs() -> dict:
+    """The derivation's named definitions, made on first use (not at collection, where every xdist worker would
+    derive them)."""
+    return named_definitions()
 
 
 def zero(expr) -> bool:
@@ -34,7 +44,7 @@ def in_primitives_printed(expr):
 
 
 def in_primitives_derived(expr):
-    return sp.sympify(expr).subs(DERIVED_DEFS)
+    return sp.sympify(expr).subs(derived_defs())
 
 
 # --- A.1: axes ------------------------------------------------------------------------------------------------
@@ -120,7 +130,7 @@ def test_creep_projections_a5():
                                       (S.Delta_cpsi, "A.6.16:Delta_cpsi")])
 def test_gravitational_functions_derived_from_normal_loads(func, key):
     printed = func - SEED["GRAVITATIONAL"][key]       # the residual func - (definition) solved for the definition
-    assert zero(DERIVED_DEFS[func] - printed)
+    assert zero(derived_defs()[func] - printed)
 
 
 def test_general_level_is_a618_a619():
@@ -143,7 +153,7 @@ def test_reduced_creepages(small_contact):
 @pytest.mark.parametrize("func,key", [(S.Delta_L, "A.8.6"), (S.Delta_psi, "A.8.7"), (S.Delta_1, "A.8.8"),
                                       (S.Delta_2, "A.8.9"), (S.Delta_3, "A.8.10"), (S.Delta_4, "A.8.11")])
 def test_named_functions_a86_a811(func, key):
-    assert zero(DERIVED_DEFS[func] - SEED["DEFINITIONS"][key])
+    assert zero(derived_defs()[func] - SEED["DEFINITIONS"][key])
 
 
 def test_linear_creep_level_a84_a85():

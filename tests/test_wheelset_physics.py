@@ -7,6 +7,9 @@ from scipy.optimize import brentq
 from railgen.derivation import symbols as S
 from railgen.derivation.levels import derive
 
+#: the symbolic derivation (cached in the process) is made once: the derivation's tests run on one xdist worker
+pytestmark = pytest.mark.xdist_group("derivation")
+
 Q = (S.y, S.psi)
 QD = (S.ydot, S.psidot)
 QDD = (S.yddot, S.psiddot)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import functools
 import json
 
 __all__ = ["CLIError", "DeprecatedOption", "json_safe", "add_units_option", "record_in_units", "quantity", "model_for",
@@ -276,10 +275,9 @@ def speed_range(text: str) -> list:
     return list(np.round(np.arange(lo, hi + step / 2, step), 10))
 
 
-@functools.lru_cache(maxsize=1)
 def _units():
-    import pint
-    return pint.UnitRegistry()
+    from ..units import unit_registry
+    return unit_registry()
 
 
 def speed_in_mph(text: str, option: str = "--speed") -> float:
