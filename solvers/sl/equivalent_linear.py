@@ -341,14 +341,14 @@ class EquivalentLinearization:
 
     def _trapezoid_weights(self) -> np.ndarray:
         """The trapezoidal rule's weights on the frequency grid (:meth:`_integrate`'s rule as a vector)."""
-        q = self.__dict__.get("_trapezoid_q")
-        if q is None or len(q) != len(self.omega):
+        got = self.__dict__.get("_trapezoid_q")
+        if got is None or got[0] is not self.omega:
             h = np.diff(self.omega)
             q = np.zeros(len(self.omega))
             q[:-1] += 0.5 * h
             q[1:] += 0.5 * h
-            self._trapezoid_q = q
-        return q
+            got = self._trapezoid_q = (self.omega, q)
+        return got[1]
 
     def _integrate(self, H2):
         """Variance from |H|^2 on the grid: the trapezoidal rule over omega of |H|^2 S (per rad/s)."""
@@ -489,10 +489,10 @@ class EquivalentLinearization:
         Yw = np.concatenate([Y, jw * Y] + ([] if self.mass_is_constant else [-(w**2)[:, None] * Y]), axis=1)
         ew = np.concatenate([e, jw * e], axis=1)
         Zw = self.__dict__.get("_Zw")
-        if Zw is None or Zw[0] is not self.omega:
+        if Zw is None or Zw[0] is not self.omega or Zw[1] is not self.Zx:
             Zq, Zv = self._z_split()
-            Zw = self._Zw = (self.omega, np.swapaxes(Zq[None] + jw[:, :, None] * Zv[None], 1, 2))   # (nw, n, nz)
-        rhs = Zw[1] * np.conj(Hz)[:, None, :]                                             # (nw, n, nz)
+            Zw = self._Zw = (self.omega, self.Zx, np.swapaxes(Zq[None] + jw[:, :, None] * Zv[None], 1, 2))
+        rhs = Zw[2] * np.conj(Hz)[:, None, :]                                             # (nw, n, nz)
         lam = R.solve_transposed(rhs)                                                     # (nw, n, nz)
         # sum_w q_w S_w lam_w^T r_w with r_w = dB_j e_w - dA_j Y_w: the sums over the frequencies first (two
         # products with the adjoint), then the derivative blocks (rows gain j, equation a)
