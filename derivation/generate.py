@@ -15,6 +15,10 @@ parameters, gains and geometry columns):
 * ``wheel_rail_forces_local(x, u, p, V, g) -> Y``: per wheelset, the lateral force of the rails on it in the
   track plane (creep and normal forces of both wheels, lbf); the track shifting force sum Y of EN 14363 is its
   negative;
+* ``rhs_curve_local(x, u, c, p, V, g) -> xdot`` and ``wheel_rail_forces_curve_local(x, u, c, p, V, g) -> Y``: the
+  same on a curved, canted track, c = (kappa, kappadot, phi_se, phidot_se) the curvature [1/in], its rate, the cant
+  [rad] and its rate at the carbody's centre (manifest ``curve_inputs``; the assumptions the curve adds are the
+  manifest's ``curving_assumptions``); with c = 0 they equal ``rhs_local`` and ``wheel_rail_forces_local``;
 * ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their docs/design.md names;
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
 * ``delays(p, V) -> tau``: the time each axle runs behind the first;
@@ -42,15 +46,16 @@ from railgen.models import DESCRIPTION_FILE, derivation_sources_hash, model_key
 
 from .codegen import to_casadi
 from .levels import level as _level
-from .vehicle import VehicleModel
+from .vehicle import VEHICLE_CURVING_ASSUMPTIONS, VehicleModel, standard_gravity_in
+from .wheelset import CURVING_ASSUMPTIONS
 
 __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETRY_GRID", "model_key",
            "FUNCTION_NAMES"]
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs_local", "wheel_rail_forces_local", "z", "eqlin", "delays", "geometry_functions", "element_inputs",
-                  "eqlin_elements", "geometry_at")
+FUNCTION_NAMES = ("rhs_local", "wheel_rail_forces_local", "rhs_curve_local", "wheel_rail_forces_curve_local", "z",
+                  "eqlin", "delays", "geometry_functions", "element_inputs", "eqlin_elements", "geometry_at")
 
 
 def _sx(symbols) -> tuple[ca.SX, dict]:
@@ -115,6 +120,9 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     Y_x = y_core(Q_full, ca.vertcat(*qd_full), U[:m], U[m:], P, VV, GA)
     funcs["wheel_rail_forces_local"] = ca.Function("wheel_rail_forces_local", [X, U, P, VV, GA], [Y_x], in_names,
                                                    ["Y"])
+    if model.curve_residuals:
+        funcs.update(_curve_functions(model, mapping, cache, w, (q, qd, u, ud, p, V, geo),
+                                      (X, U, P, VV, GA, Q_full, ca.vertcat(*qd_full)), n2, diagonal))
     n_grid = len(GEOMETRY_GRID)
     look = _lookup()
 
@@ -143,6 +151,35 @@ def build_functions(model: VehicleModel) -> dict[str, ca.Function]:
     funcs["delays"] = ca.Function("delays", [p, V], [tau], ["p", "V"], ["tau"])
     funcs["geometry_functions"] = _geometry_functions(model)
     return funcs
+
+
+def _curve_functions(model: VehicleModel, mapping: dict, cache: dict, w, sx_args, mx_args, n2: int,
+                     diagonal: bool) -> dict:
+    """``rhs_curve_local(x, u, c, p, V, g)`` and ``wheel_rail_forces_curve_local``: the right-hand side and the rails'
+    lateral forces on a curved, canted track, c = (kappa, kappadot, phi_se, phidot_se) the curve's inputs
+    (:attr:`railgen.derivation.vehicle.VehicleModel.curve_residuals`); with c = 0 they are ``rhs_local`` and
+    ``wheel_rail_forces_local``."""
+    q, qd, u, ud, p, V, geo = sx_args
+    X, U, P, VV, GA, Q_full, QD_full = mx_args
+    m = len(model.track)
+    c, mc = _sx(model.curve)
+    cmap = {**mapping, **mc}
+    r = to_casadi(model.curve_residuals, cmap, cache)
+    M_expr = ca.jacobian(r, w)
+    f_expr = ca.substitute(r, w, ca.DM.zeros(w.numel()))
+    core = ca.Function("rhs_curve_core", [q, qd, u, ud, c, p, V, geo], [M_expr, f_expr])
+    C = ca.MX.sym("c", len(model.curve))
+    Mx, fx = core(Q_full, QD_full, U[:m], U[m:], C, P, VV, GA)
+    w_x = -fx / ca.diag(Mx) if diagonal else -ca.solve(Mx, fx)
+    xdot = ca.vertcat(X[n2:2 * n2], w_x)
+    names = ["x", "u", "c", "p", "V", "g"]
+    out = {"rhs_curve_local": ca.Function("rhs_curve_local", [X, U, C, P, VV, GA], [xdot], names, ["xdot"])}
+    Y = to_casadi(model.curve_wheel_rail_forces, cmap, cache)
+    y_core = ca.Function("wheel_rail_curve_core", [q, qd, u, ud, c, p, V, geo], [Y])
+    out["wheel_rail_forces_curve_local"] = ca.Function(
+        "wheel_rail_forces_curve_local", [X, U, C, P, VV, GA], [y_core(Q_full, QD_full, U[:m], U[m:], C, P, VV, GA)],
+        names, ["Y"])
+    return out
 
 
 def _lookup() -> ca.Function:
@@ -336,6 +373,12 @@ def write_model(model: VehicleModel, out_dir: Path, functions: dict | None = Non
         "coordinate_roles": [r.to_dict() for r in model.coordinate_roles],
         "parameter_roles": model.parameter_roles,
         "inputs": [str(s) for s in model.track] + [str(s) for s in model.track_rates],
+        "curve_inputs": [str(s) for s in model.curve],
+        # the gravitational acceleration of the curve's unbalanced acceleration: the description's parameter, or the
+        # standard value [in/s^2] for a description without one
+        "gravity": model.description.gravity or standard_gravity_in(),
+        "curving_assumptions": [{"name": a.name, "statement": a.statement, "seed": a.seed}
+                                for a in CURVING_ASSUMPTIONS + VEHICLE_CURVING_ASSUMPTIONS],
         "parameters": [str(s) for s in model.parameters],
         "parameter_values": [float(v) for v in model.parameter_values],
         "gains": [str(s) for s in model.gains],

@@ -25,8 +25,8 @@ from .contact_model import THESIS_CONTACT, ContactModel
 from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETRY, WHEEL_CREEP, I_wx, I_wy, L_A, M, f11, f12,
                       f22, f33, k_A, k_S, A_mu, B_mu, V, Delta, Delta_1, Delta_2, Delta_3, Delta_4,
                       Delta_L, Delta_N, Delta_psi, F_Lx, F_Ly, F_Rx, F_Ry, F_susp_y, M_Lz, M_Rz, M_susp_z, a, a1,
-                      delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, r0, r_L, r_m, r_R, s_L, s_R, y, y_r,
-                      y_rdot, ydot)
+                      delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, phidot_se, r0, r_L, r_m, r_R, s_L,
+                      s_R, y, y_r, y_rdot, ydot)
 from .wheelset import GENERAL_ASSUMPTIONS, Assumption, general_equations
 
 __all__ = ["Level", "WheelsetEquations", "LEVELS", "level", "derive", "named_definitions", "parity"]
@@ -84,8 +84,8 @@ LEVELS: dict[str, Level] = {lv.name: lv for lv in (
               _LINEAR_KALKER,
               Assumption("small_creepages", "creepages for small yaw, roll and lateral velocity, the contact points' "
                          "vertical velocity neglected", "A.7.10-A.7.11"),
-              Assumption("nominal_radius_roll_creepage", "r_L phidot = r_R phidot = r0 phidot in the creepages",
-                         "A.8.4"),
+              Assumption("nominal_radius_roll_creepage", "r_L phidot = r_R phidot = r0 phidot in the creepages (on a "
+                         "curved track the cant's rate phidot_se likewise)", "A.8.4"),
               Assumption("common_normal_load_factor",
                          "both wheels' normal-load factors (1 + r Delta_psi/a) taken at the tangent-weighted mean "
                          "radius, giving one factor Delta_N = Delta_3/Delta_4 (implicit in the grouping of A.8.4)",
@@ -154,6 +154,9 @@ class WheelsetEquations:
         (creepages A.7.10-A.7.11; for the saturation, normal loads from A.4.5-A.4.6).  Empty otherwise.
     contact : railgen.derivation.contact.ContactModel
         How the contact is modelled beyond the level (the thesis's by default).
+    curving : bool
+        Whether the equations are in the axes that follow a curved track (the curve's inputs kappa, kappadot,
+        phi_se, phidot_se in them).
     """
 
     level: Level
@@ -164,6 +167,7 @@ class WheelsetEquations:
     creep_law: str = "linear_kalker"
     creep_forces: dict = field(default_factory=dict)
     contact: ContactModel = THESIS_CONTACT
+    curving: bool = False
 
     def with_creep_forces(self, which: str) -> sp.Expr:
         """The ``lateral`` or ``yaw`` residual with the creep forces replaced by the level's creep law."""
@@ -323,15 +327,17 @@ def _linear_creep_forces(creepages: dict, spin_moment: bool = True, per_wheel: b
     return {F_Lx: Fx, F_Ly: Fy, M_Lz: Mz, F_Rx: Gx, F_Ry: Gy, M_Rz: Nz}
 
 
-def _general(spin_moment: bool = True, contact_shift: bool = False, roll_lever: str = "exact"):
-    g = general_equations(contact_shift, roll_lever)
+def _general(spin_moment: bool = True, contact_shift: bool = False, roll_lever: str = "exact",
+             curving: bool = False):
+    g = general_equations(contact_shift, roll_lever, curving) if curving else general_equations(contact_shift, roll_lever)
     return g.lateral, g.yaw
 
 
-def _linear_creep(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
-    lat, yaw_ = _general()
-    xi = reduced_creepages(small_contact_angles=False)                                 # A.7.10, A.7.11
-    xi = {k: sp.expand(v).subs({r_L * phidot: r0 * phidot, r_R * phidot: r0 * phidot}) for k, v in xi.items()}
+def _linear_creep(spin_moment: bool = True, curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
+    lat, yaw_ = _general(curving=curving)
+    xi = reduced_creepages(small_contact_angles=False, curving=curving)                # A.7.10, A.7.11
+    roll_rates = (phidot, phidot_se) if curving else (phidot,)          # the frame's roll rate as the wheelset's
+    xi = {k: sp.expand(v).subs({r * w: r0 * w for w in roll_rates for r in (r_L, r_R)}) for k, v in xi.items()}
     common = {r_L * Delta_psi: a * (Delta_N - 1), r_R * Delta_psi: a * (Delta_N - 1)}   # common normal-load factor
     lat = sp.expand(lat).subs(common)
     forces = _linear_creep_forces(xi, spin_moment)
@@ -342,9 +348,9 @@ def _linear_creep(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _thesis(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
+def _thesis(spin_moment: bool = True, curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
     out = []
-    for eq in _derived("linear_creep", spin_moment):
+    for eq in _derived("linear_creep", spin_moment, False, "exact", curving):
         groups = {}
         for mono, coeff in _groups(eq).items():
             even = sp.expand((coeff + _mirror(coeff)) / 2)
@@ -354,9 +360,10 @@ def _thesis(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _small_angle(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
-    lat, yaw_ = (_expand_named(e, _definitions()) for e in _general())
-    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=True), spin_moment)   # A.7.12, A.7.13
+def _small_angle(spin_moment: bool = True, curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
+    lat, yaw_ = (_expand_named(e, _definitions()) for e in _general(curving=curving))
+    forces = _linear_creep_forces(reduced_creepages(small_contact_angles=True, curving=curving),
+                                  spin_moment)                                          # A.7.12, A.7.13
     out = []
     for eq in (lat, yaw_):
         e = drop_nonlinear_kinematics(sp.expand(eq.subs(forces)))
@@ -365,21 +372,21 @@ def _small_angle(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
     return tuple(out)
 
 
-def _linear_profile(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
+def _linear_profile(spin_moment: bool = True, curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
     profile = {r_L: r_m + lam * dy, r_R: r_m - lam * dy,                              # A.8.17
                delta_L: delta_m + Delta / a * dy, delta_R: delta_m - Delta / a * dy,
                phi: a1 / a * dy, phidot: a1 / a * (ydot - y_rdot)}
     hide = {r_m: sp.Symbol("_rm"), delta_m: sp.Symbol("_dm")}
     out = []
-    for eq in _derived("small_angle", spin_moment):
+    for eq in _derived("small_angle", spin_moment, False, "exact", curving):
         e = eq.xreplace(profile).xreplace(hide).xreplace({dy: y - y_r})
         out.append(sp.expand(e.xreplace({v: k for k, v in hide.items()})))
     return tuple(out)
 
 
-def _conical(spin_moment: bool = True) -> tuple[sp.Expr, sp.Expr]:
+def _conical(spin_moment: bool = True, curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
     cone = {Delta: 0, r_m: r0, delta_m: delta0}                                          # A.8.20
-    return tuple(sp.expand(eq.xreplace(cone)) for eq in _derived("linear_profile", spin_moment))
+    return tuple(sp.expand(eq.xreplace(cone)) for eq in _derived("linear_profile", spin_moment, False, "exact", curving))
 
 
 _DERIVE = {"general": _general, "linear_creep": _linear_creep, "thesis": _thesis, "small_angle": _small_angle,
@@ -388,9 +395,11 @@ _DERIVE = {"general": _general, "linear_creep": _linear_creep, "thesis": _thesis
 
 @lru_cache(maxsize=None)
 def _derived(name: str, spin_moment: bool = True, contact_shift: bool = False,
-             roll_lever: str = "exact") -> tuple[sp.Expr, sp.Expr]:
+             roll_lever: str = "exact", curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
     if name == "general":
-        return _general(spin_moment, contact_shift, roll_lever)
+        return _general(spin_moment, contact_shift, roll_lever, curving)
+    if curving:
+        return _DERIVE[name](spin_moment, curving=True)
     return _DERIVE[name](spin_moment)
 
 
@@ -400,7 +409,7 @@ def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:
     return {"u_L": track[0], "u_psi": track[1]}
 
 
-def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT) -> dict:
+def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT, curving: bool = False) -> dict:
     """Creep forces of the general level under a creep law, from the creepages of A.7.10-A.7.11.
 
     Parameters
@@ -417,6 +426,8 @@ def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT) -> di
         Each wheel's own coefficients (``creep_coefficients = "table"``: the symbols of
         :data:`railgen.derivation.symbols.WHEEL_CREEP`), the spin moment or none, the contact points at their
         shifted positions (``contact_position = "table"``: creepages and normal loads with s_L, s_R).
+    curving : bool
+        The creepages in the axes that follow a curved track (:func:`railgen.derivation.kinematics.reduced_creepages`).
 
     Returns
     -------
@@ -426,7 +437,7 @@ def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT) -> di
     """
     law_ = _creep_law(law)
     shift = contact.contact_position == "table"
-    xi = reduced_creepages(small_contact_angles=False, contact_shift=shift)
+    xi = reduced_creepages(small_contact_angles=False, contact_shift=shift, curving=curving)
     forces = _linear_creep_forces(xi, contact.spin_moment, per_wheel=contact.creep_coefficients == "table")
     if not law_.saturated:
         return forces
@@ -443,7 +454,8 @@ def general_creep_forces(law: str, contact: ContactModel = THESIS_CONTACT) -> di
     return out
 
 
-def derive(name: str, creep_law: str | None = None, contact: ContactModel | None = None) -> WheelsetEquations:
+def derive(name: str, creep_law: str | None = None, contact: ContactModel | None = None,
+           curving: bool = False) -> WheelsetEquations:
     """Derive the wheelset equations of a level of A.8.
 
     Parameters
@@ -457,6 +469,11 @@ def derive(name: str, creep_law: str | None = None, contact: ContactModel | None
     contact : railgen.derivation.contact.ContactModel, optional
         How the contact is modelled beyond the level (default: the thesis's).  Creep coefficients and contact
         points that follow a table need the ``general`` level; without the spin moment any level.
+    curving : bool
+        The equations in the axes that follow a curved, canted track, with the curve's inputs kappa, kappadot,
+        phi_se, phidot_se (:data:`railgen.derivation.wheelset.CURVING_ASSUMPTIONS`); every term they add vanishes
+        with them, and the level's own steps treat them as motion variables (the linear levels keep them to the
+        first order).
 
     Returns
     -------
@@ -488,15 +505,16 @@ def derive(name: str, creep_law: str | None = None, contact: ContactModel | None
             raise ValueError(f"level {name!r} assumes linear creep (A.8); the creep law {creep_law!r} needs "
                              f"level 'general'")
         if name == "general":
-            forces = general_creep_forces(law_.name, contact)
+            forces = general_creep_forces(law_.name, contact, curving)
         creep_law = law_.name
-    elif contact.creep_coefficients == "table" or not contact.spin_moment:
+    elif contact.creep_coefficients == "table" or not contact.spin_moment or curving:
         if name == "general":
-            forces = general_creep_forces("linear_kalker", contact)
-    lat, yaw_ = _derived(name, contact.spin_moment, contact.contact_position == "table", contact.roll_lever)
+            forces = general_creep_forces("linear_kalker", contact, curving)
+    lat, yaw_ = _derived(name, contact.spin_moment, contact.contact_position == "table", contact.roll_lever, curving)
     inputs = {}
     if name == "conical":
         inputs = _track_inputs(lat, yaw_)
     used = {f: d for f, d in _definitions().items() if lat.has(f) or yaw_.has(f)}
     return WheelsetEquations(level=lv, lateral=lat, yaw=yaw_, definitions=used, track_inputs=inputs,
-                             creep_law=creep_law or "linear_kalker", creep_forces=forces, contact=contact)
+                             creep_law=creep_law or "linear_kalker", creep_forces=forces, contact=contact,
+                             curving=curving)

@@ -35,6 +35,7 @@ __all__ = [
     "Delta_L", "Delta_psi", "Delta_c", "Delta_cpsi", "Delta_1", "Delta_2", "Delta_3", "Delta_4", "Delta_N",
     "r_m", "delta_m",
     "NAMED_GEOMETRY", "GEOMETRY_FUNCTIONS", "KINEMATIC", "ddt", "ROLL_CONSTRAINT_RATES",
+    "kappa", "kappadot", "phi_se", "phidot_se", "g", "CURVE",
 ]
 
 # --- time and the excursion --------------------------------------------------------------------------------------
@@ -49,6 +50,18 @@ psi, psidot, psiddot = sp.symbols("psi psidot psiddot", real=True)
 phidot, phiddot = sp.symbols("phidot phiddot", real=True)
 zdot, zddot = sp.symbols("zdot zddot", real=True)
 y_r, y_rdot, y_rddot = sp.symbols("y_r ydot_r yddot_r", real=True)
+
+# --- the track's curve: the equilibrium axes follow the track centreline --------------------------------------------
+#: curvature 1/R of the centreline (positive in a curve to the left, its centre towards +j) and its time rate
+kappa, kappadot = sp.symbols("kappa kappadot", real=True)
+#: cant angle of the track plane (positive where it raises the right rail, the outer rail of a curve to the left,
+#: so that gravity's component in the track plane points to the curve's centre) and its time rate
+phi_se, phidot_se = sp.symbols("phi_se phidot_se", real=True)
+#: the gravitational acceleration (in a canted track the wheelset's own weight has the component M g phi_se in
+#: the track plane)
+g = sp.Symbol("g", positive=True)
+#: the curve's inputs of the equations, in the order of the generated models' curve input
+CURVE = (kappa, kappadot, phi_se, phidot_se)
 
 # --- wheel/rail geometry: functions of the excursion ------------------------------------------------------------
 r_L = sp.Function("r_L", real=True)(dy)
@@ -113,12 +126,16 @@ r_m = sp.Function("r_m", real=True)(dy)
 delta_m = sp.Function("delta_m", real=True)(dy)
 NAMED_GEOMETRY = (Delta_L, Delta_psi, Delta_c, Delta_cpsi, Delta_1, Delta_2, Delta_3, Delta_4, Delta_N)
 
-#: the motion variables; the equations of every level below ``general`` are linear in them (A.7.10)
+#: the motion variables; the equations of every level below ``general`` are linear in them (A.7.10); the curve's
+#: inputs count among them (a product of the curvature with the motion is of second order)
 KINEMATIC = (y, ydot, yddot, psi, psidot, psiddot, phidot, phiddot, zdot, zddot, y_r, y_rdot, y_rddot,
-             dydot, dyddot)
+             dydot, dyddot) + CURVE
 
 _RATE = {y: ydot, ydot: yddot, psi: psidot, psidot: psiddot, y_r: y_rdot, y_rdot: y_rddot,
-         dy: dydot, dydot: dyddot, phidot: phiddot, zdot: zddot}
+         dy: dydot, dydot: dyddot, phidot: phiddot, zdot: zddot,
+         # along a clothoid the curvature and the cant are linear in the arclength: at a constant speed their
+         # rates are constant (the second rates vanish)
+         kappa: kappadot, phi_se: phidot_se}
 _phi_s, _z_s = sp.symbols("_phi _z", real=True)
 
 

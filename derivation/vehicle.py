@@ -27,14 +27,31 @@ from railgen.models import creep_law_suffix
 
 from .contact_model import THESIS_CONTACT, ContactModel
 from .description import SPACED_DIRECTIONS, VehicleDescription, VehicleVariant
+from .wheelset import Assumption
 
 from . import symbols as S
 from .levels import derive, named_definitions
 
-__all__ = ["VehicleModel", "assemble", "GEOMETRY_COLUMNS"]
+__all__ = ["VehicleModel", "assemble", "GEOMETRY_COLUMNS", "VEHICLE_CURVING_ASSUMPTIONS", "standard_gravity_in"]
 
 #: the forms of the generalised forces (see ``assemble``)
-_FORMS = ("nonlinear", "eqlin", "elements")
+_FORMS = ("nonlinear", "eqlin", "elements", "curved")
+
+#: what following a curved track adds to the vehicle's equations beside the wheelsets' own terms
+#: (:data:`railgen.derivation.wheelset.CURVING_ASSUMPTIONS`)
+VEHICLE_CURVING_ASSUMPTIONS = (
+    Assumption("body_track_frames",
+               "each body's coordinates are taken relative to the track at its own longitudinal position: a "
+               "suspension's stroke holds the versine -kappa x^2/2 of its attachment point x from each body's centre "
+               "and the chord angle -kappa x in the bodies' relative yaw", "issue 25"),
+    Assumption("one_curve_over_the_vehicle",
+               "one curvature and one cant, the track's at the carbody's centre, over the vehicle's length (in a "
+               "transition the curvature's change over the vehicle's length is neglected)", "issue 25"),
+    Assumption("body_curving_inertia",
+               "every body with a lateral coordinate carries m (V^2 kappa - g phi_se), the unbalanced centrifugal "
+               "force, and every body with a yaw coordinate I V kappadot; the frame's roll acceleration (zero along a "
+               "clothoid) is neglected", "issue 25"),
+)
 _GEOMETRY_FUNCS = {"r_L": S.r_L, "r_R": S.r_R, "delta_L": S.delta_L, "delta_R": S.delta_R, "phi": S.phi}
 #: the five wheel/rail geometry gains of the thesis level (4.42-4.46), per wheelset
 GEOMETRY_GAINS = ("lambda", "k_phi", "k_g", "k_Delta1", "k_Delta2")
@@ -102,6 +119,14 @@ class VehicleModel:
         Per wheelset (front first), the lateral force of the rails on it in the track plane: the sum of its two
         wheels' creep forces and normal forces' lateral components (A.6.1 without the inertia and the suspension
         terms).  Its negative is the force on the track, EN 14363's track shifting force sum Y.
+    curve : tuple of sympy.Symbol
+        The curve's inputs (kappa, kappadot, phi_se, phidot_se) of the curved-track equations.
+    curve_residuals : list of sympy.Expr
+        The nonlinear residuals on a curved, canted track (:data:`VEHICLE_CURVING_ASSUMPTIONS` and the wheelsets'
+        :data:`railgen.derivation.wheelset.CURVING_ASSUMPTIONS`); with the curve's inputs zero they are
+        ``residuals``.
+    curve_wheel_rail_forces : list of sympy.Expr
+        ``wheel_rail_forces`` on the curved track.
     """
 
     name: str
@@ -137,6 +162,16 @@ class VehicleModel:
     geometry_columns: tuple = GEOMETRY_COLUMNS
     contact: ContactModel = THESIS_CONTACT
     gravity_roll: dict = None
+    curve: tuple = S.CURVE
+    curve_residuals: list = None
+    curve_wheel_rail_forces: list = None
+
+
+def standard_gravity_in() -> float:
+    """The standard gravitational acceleration in in/s^2 (9.80665 m/s^2), for a description without a gravity
+    parameter."""
+    from railgen.units import unit_registry
+    return float(unit_registry().Quantity(1.0, "standard_gravity").to("inch / second ** 2").magnitude)
 
 
 def _param(name: str) -> sp.Symbol:
@@ -199,9 +234,10 @@ PROFILE_CONSTANTS = {S.lam: "lambda", S.Delta: "Delta", S.a1: "a1"}
 
 
 @lru_cache(maxsize=None)
-def _level_equations(level: str, creep_law: str = "linear_kalker", contact: ContactModel = THESIS_CONTACT):
+def _level_equations(level: str, creep_law: str = "linear_kalker", contact: ContactModel = THESIS_CONTACT,
+                     curving: bool = False):
     """A level's lateral and yaw residuals in the rail geometry's primitives (named functions expanded)."""
-    eqs = derive(level, creep_law if level == "general" else None, contact)
+    eqs = derive(level, creep_law if level == "general" else None, contact, curving)
     defs = named_definitions()
     lat, yaw_ = eqs.lateral, eqs.yaw
     if eqs.creep_forces:
@@ -372,6 +408,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     def rate(expr: sp.Expr) -> sp.Expr:
         out = sum(sp.diff(expr, q) * rate_of[q] for q in coords if expr.has(q))
         out += sum(sp.diff(expr, u) * ud for u, ud in zip(track, track_rates) if expr.has(u))
+        if expr.has(S.kappa):                      # a stroke on a curved track: its versine and chord angle
+            out += sp.diff(expr, S.kappa) * S.kappadot
         return out
 
     # --- elements: strokes and generalised forces --------------------------------------------------------------
@@ -393,7 +431,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     p = {role: (axle_param(pn, axle_i) if axle_i else scope[pn]) for role, pn in el.parameters.items()}
                     for form in _FORMS:
                         linear = form == "eqlin"
-                        s, sdot, partial_coords = _stroke(el, A, B, scope, roll_of, rate, coords, linear)
+                        s, sdot, partial_coords = _stroke(el, A, B, scope, roll_of, rate, coords, linear,
+                                                          curved=form == "curved")
                         Q = Q_of[form]
                         if el.kind == "maxwell":
                             e = internal_of[(el.name, A.name, B.name)]
@@ -402,7 +441,7 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                             for q in partial_coords:
                                 Q[q] -= F * sp.diff(s, q)
                             continue
-                        if el.nonlinear and form != "nonlinear":
+                        if el.nonlinear and form not in ("nonlinear", "curved"):
                             zname, on_rate = _input_name(el, A, B, axle_i)
                             gname = ("c_" if on_rate else "k_") + zname
                             gsym = _param(gname)
@@ -440,6 +479,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     if missing:
         raise ValueError(f"level {level!r} uses the profile constants {', '.join(PROFILE_CONSTANTS[c] for c in needed)} "
                          f"(A.8.17); add {', '.join(missing)} to [parameters] of {d.source}")
+    lat_cv, yaw_cv, _ = _level_equations(level, creep_law, contact_model, True)
+    gravity = scope[d.gravity] if d.gravity else sp.Float(standard_gravity_in())
     lat_th = yaw_th = None
     if level == "thesis":
         lat_th, yaw_th, _ = _level_equations("thesis")
@@ -452,8 +493,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                     **{sym: scope[d.wheelset[role]] if role in d.wheelset else sp.Integer(default)
                        for sym, (role, default) in POLACH_ROLES.items()},
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
-    residuals, eqlin, mixed_residuals = [], [], []
-    ws_eq, ws_mixed, wheel_rail = {}, {}, {}
+    residuals, eqlin, mixed_residuals, curve_residuals = [], [], [], []
+    ws_eq, ws_mixed, wheel_rail, ws_curved, wheel_rail_curved = {}, {}, {}, {}, {}
     for ws in wheelsets:
         i = ws.index
         y_, psi_ = ws.dofs["lateral"], ws.dofs["yaw"]
@@ -471,6 +512,13 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         # inertia and suspension terms, negated
         contact = {**nl, S.yddot: 0, S.psiddot: 0, S.F_susp_y: 0, S.M_susp_z: 0}
         wheel_rail[i] = -lat_nl.xreplace(contact)
+        cv = {**nl, S.g: gravity, S.F_susp_y: Q_of["curved"][y_], S.M_susp_z: Q_of["curved"][psi_]}
+        ws_curved[i] = (lat_cv.xreplace(cv), yaw_cv.xreplace(cv))
+        # on the curved track the lateral residual also holds the wheelset's m (V^2 kappa - g phi_se), which is not
+        # a force of the rails
+        unbalanced = wheel_params[S.M] * (S.V**2 * S.kappa - gravity * S.phi_se)
+        wheel_rail_curved[i] = unbalanced - lat_cv.xreplace({**cv, S.yddot: 0, S.psiddot: 0, S.F_susp_y: 0,
+                                                             S.M_susp_z: 0})
         mixed = dict(nl)
         mixed[S.F_susp_y], mixed[S.M_susp_z] = Q_of["elements"][y_], Q_of["elements"][psi_]
         ws_mixed[i] = (lat_nl.xreplace(mixed), yaw_nl.xreplace(mixed))
@@ -494,16 +542,20 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                 k = 0 if direction == "lateral" else 1
                 residuals.append(eq[k])
                 mixed_residuals.append(ws_mixed[b.index][k])
+                curve_residuals.append(ws_curved[b.index][k])
                 if lat_th is not None:
                     eqlin.append(eq[2 + k])
             else:
                 residuals.append(b.inertia[direction] * acc - Q_nl[q])
                 mixed_residuals.append(b.inertia[direction] * acc - Q_of["elements"][q])
+                curve_residuals.append(b.inertia[direction] * (acc + _frame_acceleration(direction, gravity))
+                                       - Q_of["curved"][q])
                 if lat_th is not None:
                     eqlin.append(b.inertia[direction] * acc - Q_lin[q])
     for e in internal:
         residuals.append(internal_residual[(e, "nonlinear")])
         mixed_residuals.append(internal_residual[(e, "elements")])
+        curve_residuals.append(internal_residual[(e, "curved")])
         if lat_th is not None:
             eqlin.append(internal_residual[(e, "eqlin")])
     motion = {*coords, *rates, *accels, *track, *track_rates}
@@ -528,7 +580,18 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         element_gains=element_gains, element_residuals=element_residuals,
                         wheel_rail_forces=[wheel_rail[ws.index] for ws in wheelsets],
                         geometry_columns=geometry_columns, contact=contact_model,
-                        gravity_roll=gravity_roll_terms)
+                        gravity_roll=gravity_roll_terms, curve_residuals=curve_residuals,
+                        curve_wheel_rail_forces=[wheel_rail_curved[ws.index] for ws in wheelsets])
+
+
+def _frame_acceleration(direction: str, gravity: sp.Expr) -> sp.Expr:
+    """What the track frame adds to a body's acceleration in a direction (:data:`VEHICLE_CURVING_ASSUMPTIONS`):
+    laterally the unbalanced acceleration V^2 kappa - g phi_se, in yaw the frame's V kappadot, in roll nothing."""
+    if direction == "lateral":
+        return S.V**2 * S.kappa - gravity * S.phi_se
+    if direction == "yaw":
+        return S.V * S.kappadot
+    return sp.Integer(0)
 
 
 #: which body of a vertical spring carries the other's load: the upper body of each pair
@@ -722,12 +785,18 @@ def _expand_keeping_piecewise(expr: sp.Expr) -> sp.Expr:
     return out.xreplace({d: pw for pw, d in hide.items()})
 
 
-def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool):
-    """Stroke s, its rate, and the coordinates the element's force acts on (virtual work)."""
+def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: bool, curved: bool = False):
+    """Stroke s, its rate, and the coordinates the element's force acts on (virtual work).
+
+    ``curved``: each body's coordinates relative to the track at its own centre (:data:`VEHICLE_CURVING_ASSUMPTIONS`),
+    so the lateral stroke holds the versines -kappa x^2/2 of the attachment's distances x from the bodies' centres
+    and the yaw strokes the chord angles -kappa x."""
+    xA, xB = _relative_x(A, B)
     if el.direction == "lateral":
         zA, zB = (_expr(h, scope) for h in el.heights)
-        xA, xB = _relative_x(A, B)
         s = _point_lateral(A, xA, zA) - _point_lateral(B, xB, zB)
+        if curved:
+            s += -S.kappa * (xA**2 - xB**2) / 2
         return s, rate(s), [q for q in coords if s.has(q)]
     if el.direction in SPACED_DIRECTIONS:
         # the right-hand element of a left/right pair at lateral spacing b: its stroke is b times the difference of
@@ -741,6 +810,8 @@ def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: 
             elif angle in body.dofs:
                 parts.append(sign * body.dofs[angle])
                 acting.append(body.dofs[angle])
+        if curved and angle == "yaw":
+            parts.append(-S.kappa * (xA - xB))
         s = b * sp.Add(*parts)
         sdot = rate(s) if not (angle == "roll" and "wheelset" in (A.kind, B.kind)) else sp.Add(*(
             sg * (roll_of(bd, linear)[1] if bd.kind == "wheelset" else rate(bd.dofs["roll"]))
@@ -748,6 +819,8 @@ def _stroke(el, A: _Body, B: _Body, scope: dict, roll_of, rate, coords, linear: 
         return s, sdot, acting
     if el.direction == "yaw":
         s = A.dofs.get("yaw", 0) - B.dofs.get("yaw", 0)
+        if curved:
+            s += -S.kappa * (xA - xB)
         return s, rate(s), [q for q in coords if sp.sympify(s).has(q)]
     # roll: a wheelset's roll is its geometric roll; its reaction goes to the rail (A.6.8)
     parts, rates_, acting = [], [], []

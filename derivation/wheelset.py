@@ -17,14 +17,14 @@ from .axes import axes as ax
 from .contact_model import ROLL_LEVERS
 from .kinematics import angular_momentum_rate, betadot, contact_arm_left, contact_arm_right
 from .ordering import SMALL_ANGLES, eps, leading_order, mark, truncate, unmask_inclinations
-from .symbols import (CREEP_FORCES, Delta_c, Delta_cpsi, Delta_L, Delta_psi, F_susp_x, F_susp_y, F_susp_z, L_A, M,
-                      M_susp_x, M_susp_y, M_susp_z, a, s_L, s_R, yddot, zddot)
+from .symbols import (CREEP_FORCES, CURVE, Delta_c, Delta_cpsi, Delta_L, Delta_psi, F_susp_x, F_susp_y, F_susp_z,
+                      L_A, M, M_susp_x, M_susp_y, M_susp_z, V, a, g, kappa, phi_se, s_L, s_R, yddot, zddot)
 
 __all__ = [
     "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",
     "Fz_star", "Mphi_star", "newton_euler", "normal_load_problem", "normal_loads", "Assumption",
     "GENERAL_ASSUMPTIONS", "GeneralEquations", "general_equations", "gravitational_definitions",
-    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS",
+    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS", "CURVING_ASSUMPTIONS",
 ]
 
 # Tags on the contributions to the normal-load problem, so that A.6.5-A.6.8 and A.6.13 can remove them by name.
@@ -78,8 +78,33 @@ GENERAL_ASSUMPTIONS = (
 )
 
 
-def _residuals(arm_left: sp.Matrix, arm_right: sp.Matrix, tagged: bool) -> tuple[sp.Matrix, sp.Matrix]:
-    """Translational and rotational residuals (inertia minus applied), A.3.7-A.3.12, with optional tags."""
+#: what following a curved, canted track adds to the wheelset's equations (``curving``), each a named statement;
+#: every term they add vanishes with the curve's inputs kappa, kappadot, phi_se, phidot_se (the tangent track)
+CURVING_ASSUMPTIONS = (
+    Assumption("track_frame",
+               "the equilibrium axes follow the track centreline at the speed V: they yaw at V kappa and roll with the "
+               "cant phi_se, so the wheelset's angular velocity holds the frame's rates and its centre the curve's "
+               "centripetal acceleration V^2 kappa", "issue 25 (the thesis's axes on a curved track)"),
+    Assumption("small_curve_inputs",
+               "first order in the curvature, its rate, the cant and its rate: their products with each other and "
+               "with the small angles and rates are neglected (cos phi_se = 1, sin phi_se = phi_se)",
+               "issue 25"),
+    Assumption("normal_axle_load",
+               "the axle load L_A acts normal to the track plane; the wheelset's own weight has the component "
+               "M g phi_se in it (the other bodies' weights reach the wheelset through the suspension)", "issue 25"),
+    Assumption("offset_path_neglected",
+               "the centre's forward speed at its lateral offset, V (1 - kappa y), is taken as V (kappa y is small "
+               "against the gauge's a kappa in the longitudinal creepages)", "issue 25"),
+    Assumption("clothoid_rates",
+               "the curvature and the cant are linear in the arclength along each segment (clothoid transitions): "
+               "their second rates vanish", "issue 25"),
+)
+
+
+def _residuals(arm_left: sp.Matrix, arm_right: sp.Matrix, tagged: bool,
+               curving: bool = False) -> tuple[sp.Matrix, sp.Matrix]:
+    """Translational and rotational residuals (inertia minus applied), A.3.7-A.3.12, with optional tags; with
+    ``curving``, in the axes that follow a curved, canted track (:data:`CURVING_ASSUMPTIONS`)."""
     tin, tvc, tcm, ts = NORMAL_LOAD_TAGS if tagged else (1, 1, 1, 1)
     vert = sp.diag(1, 1, tvc)
     FL, FR = vert * ct.creep_force_left, vert * ct.creep_force_right
@@ -89,9 +114,12 @@ def _residuals(arm_left: sp.Matrix, arm_right: sp.Matrix, tagged: bool) -> tuple
     weight = -L_A * ax.k3                                                    # axle load (A.3.9)
     acceleration = sp.Matrix([0, yddot, tin * zddot])                        # longitudinal motion decouples (A.6)
     forces = FL + FR + NL + NR + F_susp + weight
+    if curving:
+        acceleration += V**2 * kappa * ax.j3                                 # the frame's centripetal acceleration
+        forces += M * g * phi_se * ax.j3                                     # the wheelset's weight in the track plane
     moments = (arm_left.cross(FL + NL) + arm_right.cross(FR + NR)
                + tcm * (ct.creep_moment_left + ct.creep_moment_right) + M_susp)
-    H_rate = angular_momentum_rate().subs(betadot, 0)
+    H_rate = angular_momentum_rate(curving).subs(betadot, 0)
     H_rate = sp.Matrix([tin * H_rate[0], H_rate[1], H_rate[2]])
     return M * acceleration - forces, H_rate - moments
 
@@ -270,9 +298,9 @@ def _gravitational_at_contact(roll_lever: str = "exact"):
 CONTACT_SHIFT_LIFTS = ("no_contact_shift", "one_wheel_on_flange")
 
 
-def _drop_small_creep_terms(expr: sp.Expr) -> sp.Expr:
+def _drop_small_creep_terms(expr: sp.Expr, small=SMALL_ANGLES) -> sp.Expr:
     """Yaw: first order in the small angles, without creep forces multiplied by a small angle (A.6.19)."""
-    e = mark(expr, SMALL_ANGLES)
+    e = mark(expr, small)
     c0 = e.subs(eps, 0)
     c1 = sp.expand(sp.diff(e, eps).subs(eps, 0))
     c1 = sp.Add(*[term for term in sp.Add.make_args(c1) if not term.has(*CREEP_FORCES)])
@@ -280,7 +308,7 @@ def _drop_small_creep_terms(expr: sp.Expr) -> sp.Expr:
 
 
 @lru_cache(maxsize=None)
-def general_equations(contact_shift: bool = False, roll_lever: str = "exact") -> GeneralEquations:
+def general_equations(contact_shift: bool = False, roll_lever: str = "exact", curving: bool = False) -> GeneralEquations:
     """Derive the general lateral and yaw equations A.6.18, A.6.19 from the Newton-Euler equations.
 
     Steps, each an entry of :data:`GENERAL_ASSUMPTIONS`: drop the contact shifts; solve the quasi-static normal-load
@@ -298,6 +326,11 @@ def general_equations(contact_shift: bool = False, roll_lever: str = "exact") ->
     roll_lever : {"exact", "lateral"}
         With the contact shifts: the levers of the contact forces in the roll balance of the normal-load problem
         (:data:`ROLL_LEVERS`).
+    curving : bool
+        In the axes that follow a curved, canted track (:data:`CURVING_ASSUMPTIONS`): the curve's inputs
+        kappa, kappadot, phi_se, phidot_se are small quantities of the first order beside the small angles.  The
+        normal-load problem is the tangent track's (its curve terms are inertial and drop with the quasi-static
+        assumption).
     """
     if roll_lever != "exact" and not contact_shift:
         raise ValueError("roll_lever 'lateral' is an option of the contact points at their table positions "
@@ -313,14 +346,17 @@ def general_equations(contact_shift: bool = False, roll_lever: str = "exact") ->
     _, _, F_rhs, M_rhs = normal_load_problem(arm_left, arm_right, quasi_static)
     normal_rhs = {Fz_star: F_rhs, Mphi_star: M_rhs}                              # F_z* = L_A (A.6.13), A.6.7
 
-    trans, rot = _residuals(*_arms(contact_shift=contact_shift), tagged=False)
+    trans, rot = _residuals(*_arms(contact_shift=contact_shift), tagged=False, curving=curving)
+    small = SMALL_ANGLES + (CURVE if curving else ())
     no_normal = {ct.n_L: 0, ct.n_R: 0}
     # Lateral (A.6.1): Newton in j''' with the normal forces' lateral components written as -F_grav
     lateral = trans[1].subs(no_normal) + F_grav.subs(normal_rhs)
-    lateral = sp.expand(truncate(lateral, SMALL_ANGLES, order=1))
+    lateral = sp.expand(truncate(lateral, small, order=1))
     # Yaw (A.6.2): Euler in k''' with the normal forces' moment written as -M_grav
     yaw_ = rot[2].subs(no_normal) + M_grav.subs(normal_rhs)
-    yaw_ = sp.expand(_drop_small_creep_terms(yaw_))
+    yaw_ = sp.expand(_drop_small_creep_terms(yaw_, small))
     assumptions = tuple(a for a in GENERAL_ASSUMPTIONS if not (contact_shift and a.name in CONTACT_SHIFT_LIFTS))
+    if curving:
+        assumptions += CURVING_ASSUMPTIONS
     return GeneralEquations(lateral=lateral, yaw=yaw_, definitions=definitions,
                             normal_load_static=static, assumptions=assumptions)

@@ -169,7 +169,8 @@ class GeneratedModel:
         from .geometry import default_grid_lookup
         ca = _casadi()
         f = self.function(f"{name}_local")
-        X, U, P, V = (ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(4))
+        args = [ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in() - 1)]    # all but the geometry
+        X, U = args[0], args[1]
         grid = self.geometry_grid()
         cols = self.geometry_columns
         G = ca.MX.sym("geometry", len(grid), len(cols))
@@ -185,8 +186,8 @@ class GeneratedModel:
                 if col == "phi":
                     phi_slope = slope
             g += vals + [phi_slope]
-        return ca.Function(name, [X, U, P, V, G], [f(X, U, P, V, ca.vertcat(*g))],
-                           ["x", "u", "p", "V", "geometry"], [f.name_out(0)]).expand()
+        return ca.Function(name, [*args, G], [f(*args, ca.vertcat(*g))],
+                           [f.name_in(k) for k in range(f.n_in() - 1)] + ["geometry"], [f.name_out(0)]).expand()
 
     def on_geometry(self, table) -> "ModelOnGeometry":
         """The model bound to a wheel/rail geometry table: its ``rhs(x, u, p, V)``, ``wheel_rail_forces`` and
@@ -392,6 +393,24 @@ class GeneratedModel:
         vec = self.parameters() if p is None else np.asarray(p, float)
         return float(vec[self.parameter_names.index(name)])
 
+    def gravity(self, p=None) -> float:
+        """The gravitational acceleration [in/s^2] the curved-track equations use: the description's parameter (at
+        the parameter vector ``p``, default the model's values), or the standard 9.80665 m/s^2.
+
+        Raises
+        ------
+        ModelError
+            A model generated before the curved-track equations.
+        """
+        g = self.manifest.get("gravity")
+        if g is None:
+            raise ModelError(f"model {self.name} was generated before the curved-track equations; "
+                             f"{_regenerate_hint(self.manifest, self.folder)}")
+        if isinstance(g, str):
+            p = self.parameters() if p is None else np.asarray(p, dtype=float)
+            return float(p[self.parameter_names.index(g)])
+        return float(g)
+
     def parameters(self, **overrides) -> np.ndarray:
         """The parameter vector: the description's values, with ``overrides`` by name (an unknown name is an error)."""
         names = self.parameter_names
@@ -409,7 +428,7 @@ class GeneratedModel:
 
 
 #: the functions that read the geometry: saved as ``<name>_local`` (geometry at the axles), bound to a table on load
-_BOUND = ("rhs", "wheel_rail_forces")
+_BOUND = ("rhs", "wheel_rail_forces", "rhs_curve", "wheel_rail_forces_curve")
 
 
 class ModelOnGeometry:
@@ -436,15 +455,45 @@ class ModelOnGeometry:
         self.rhs = self._bind(model.function("rhs_local"), look, "rhs")
         self.wheel_rail_forces = (self._bind(model.function("wheel_rail_forces_local"), look, "wheel_rail_forces")
                                   if "wheel_rail_forces_local" in model.manifest["functions"] else None)
+        self._look = look
         self._jac = None
         self._ca = ca
 
     def _bind(self, f, look, name):
         ca = _casadi()
-        X, U, P, V = (ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(4))
-        g = ca.vertcat(*[look(dy) for dy in self.model._axle_excursions(X, U)])
-        return ca.Function(name, [X, U, P, V], [f(X, U, P, V, g)], ["x", "u", "p", "V"],
+        args = [ca.MX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in() - 1)]    # all but the geometry
+        g = ca.vertcat(*[look(dy) for dy in self.model._axle_excursions(args[0], args[1])])
+        return ca.Function(name, args, [f(*args, g)], [f.name_in(k) for k in range(f.n_in() - 1)],
                            [f.name_out(0)]).expand()
+
+    def curve_function(self, name: str):
+        """``rhs_curve(x, u, c, p, V) -> xdot`` or ``wheel_rail_forces_curve(x, u, c, p, V) -> Y`` on this table:
+        the model on a curved, canted track, c = (kappa, kappadot, phi_se, phidot_se) (manifest ``curve_inputs``).
+
+        Raises
+        ------
+        railgen.models.ModelError
+            A model generated before the curved track (regenerate it).
+        """
+        key = f"_{name}"
+        if key not in self.__dict__:
+            if f"{name}_local" not in self.model.manifest["functions"]:
+                raise ModelError(f"model {self.model.name} has no {name}: it was generated before the curved-track "
+                                 f"equations; {_regenerate_hint(self.model.manifest, self.model.folder)}")
+            self.__dict__[key] = self._bind(self.model.function(f"{name}_local"), self._look, name)
+        return self.__dict__[key]
+
+    def curve_jacobian(self):
+        """``rhs_curve_jac(x, u, c, p, V) -> (A, B)``: d xdot/dx and d xdot/du of ``rhs_curve`` (CasADi AD)."""
+        if "_curve_jac" not in self.__dict__:
+            ca = _casadi()
+            f = self.curve_function("rhs_curve")
+            args = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+            xdot = f(*args)
+            self.__dict__["_curve_jac"] = ca.Function(
+                "rhs_curve_jac", args, [ca.jacobian(xdot, args[0]), ca.jacobian(xdot, args[1])],
+                [f.name_in(k) for k in range(f.n_in())], ["A", "B"])
+        return self.__dict__["_curve_jac"]
 
     def evaluate_along(self, name: str, mapped_inputs, shared_inputs, chunk: int = 512) -> np.ndarray:
         """``rhs`` or ``wheel_rail_forces`` on this table at many points, by :func:`evaluate_along`."""

@@ -45,14 +45,16 @@ IN_S_PER_MPH = 17.6
 _SI_TOKENS = {"in": "m", "lbf": "N", "mph": "km/h", "g_thesis": "(m/s**2)"}
 # the unit a key's name ends with, and its SI spelling (``_g``: of the accelerations' keys only)
 _SUFFIXES = {"_mph_per_s": ("mph/s", "_km_h_per_s"), "_mph": ("mph", "_km_h"), "_lbin": ("lbf*in", "_N_m"),
-             "_in": ("in", "_m"), "_g": ("g_thesis", "_m_s2")}
+             "_per_in": ("1/in", "_per_m"), "_lbf_s2_in": ("lbf*s**2/in", "_kg"), "_in": ("in", "_m"),
+             "_in_s2": ("in/s**2", "_m_s2"), "_lbf": ("lbf", "_N"), "_g": ("g_thesis", "_m_s2")}
 # the units a table's row label may name (``"carbody acceleration [g]"``) and their SI spelling
 _LABELS = {"[in]": ("in", "[m]"), "[g]": ("g_thesis", "[m/s^2]")}
 
 
 def _named_unit(key: str) -> str | None:
     """The unit a key names: ``..._mph`` (a speed), ``..._mph_per_s``, ``..._in``, ``..._lbin`` (lbf in),
-    ``acceleration..._g`` or ``acceleration_rms_g_<point>`` (an acceleration in the thesis's g)."""
+    ``..._lbf``, ``..._per_in`` (a curvature), ``..._in_s2``, ``..._lbf_s2_in`` (a mass), ``acceleration..._g`` or
+    ``acceleration_rms_g_<point>`` (an acceleration in the thesis's g)."""
     for suffix, (unit, _) in _SUFFIXES.items():
         if suffix != "_g" and key.endswith(suffix):
             return unit
@@ -278,7 +280,7 @@ def _leaf_unit(path: list, key: str, units: dict) -> str | None:
     z, s, g = units["nonlinearity_inputs"], units["states"], units["gains"]
     if parent in ("rms", "means", "mean", "rms_ci90", "mean_ci90", "peak") and key in z:
         return z[key] or None
-    if parent in ("rms_states", "mean_states") and key in s:
+    if parent in ("rms_states", "mean_states", "body_states") and key in s:
         return s[key]
     if parent == "psd" and key in z:
         return f"({z[key]})**2/Hz"
@@ -404,6 +406,22 @@ def speed_in(system: str):
         return "mph", (lambda v: v)
     f = _factor("mph", "km/h")
     return "km/h", (lambda v: v * f)
+
+
+def curving_units(system: str) -> dict:
+    """The units a curving table prints in a system, with the conversions from the internal ones: ``length``
+    (displacements: in or mm), ``length_long`` (radii: in or m), ``speed``, ``acceleration`` (in/s^2 or m/s^2),
+    ``force`` (lbf or kN); ``to_<name>`` the conversion of each."""
+    if system == "us":
+        same = (lambda v: v)
+        return {"length": "in", "length_long": "in", "speed": "mph", "acceleration": "in/s^2", "force": "lbf",
+                "to_length": same, "to_long": same, "to_speed": same, "to_acceleration": same, "to_force": same}
+    f_mm, f_m, f_a, f_kn = (_factor(a, b) for a, b in (("in", "mm"), ("in", "m"), ("in/s**2", "m/s**2"),
+                                                        ("lbf", "kN")))
+    _, speed = speed_in("si")
+    return {"length": "mm", "length_long": "m", "speed": "km/h", "acceleration": "m/s^2", "force": "kN",
+            "to_length": lambda v: v * f_mm, "to_long": lambda v: v * f_m, "to_speed": speed,
+            "to_acceleration": lambda v: v * f_a, "to_force": lambda v: v * f_kn}
 
 
 def rename_path(path: str, system: str) -> str:

@@ -10,6 +10,7 @@ Layered inside (each imports only those before it; checked by an import-linter c
 - :mod:`railgen.solvers.sl`: statistical linearization, its gains, fixed point and branch;
 - :mod:`railgen.solvers.standards`: ride comfort and running stability of the European standards;
 - :mod:`railgen.solvers.stability`: the SL stability sweep, linear stability, periodic orbits, hunting;
+- :mod:`railgen.solvers.curving`: steady-state curving, the linear stability in a curve;
 - :mod:`railgen.solvers.design`: sensitivities and optimization.
 
 The flat module paths of earlier releases (``railgen.solvers.statlin``, ``railgen.solvers.sweep``, ...) still import,

@@ -85,6 +85,12 @@ def build_parser() -> argparse.ArgumentParser:
                     "linear one (the SL options apply to it)")
     sb.add_argument("--frequency-band", metavar="LOW:HIGH", help="with --linear: only oscillatory modes between "
                     "LOW and HIGH Hz decide the stability and the least damped mode (e.g. 2:20)")
+    sb.add_argument("--radius", help="with --linear: in a constant curve of this radius (e.g. 1600m; negative "
+                    "towards the right), linearized at its steady-curving equilibrium")
+    sb.add_argument("--cant", default=None, help="with --radius: the outer rail's height over --cant-base (110mm) "
+                    "or the cant angle (0.0734rad); default none")
+    sb.add_argument("--cant-base", default="1500mm", help="with --cant as a height: the distance it is over "
+                    "(default 1500mm)")
     sb.set_defaults(func=_cmd_stability)
 
     si = sub.add_parser("simulate", help="time-domain simulation of a generated model on random alignment",
@@ -130,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_optimize_parser(sub)
     from .conicity import add_conicity_parser
     add_conicity_parser(sub)
+    from .curving import add_curving_parser
+    add_curving_parser(sub)
     from .standards import add_parser as add_assess_parser
     add_assess_parser(sub)
 

@@ -68,6 +68,21 @@ def _frequency_band(text):
     return lo, hi
 
 
+def _curve_of(args):
+    """The constant curve of ``--radius`` and ``--cant`` (None without --radius)."""
+    if getattr(args, "radius", None) is None:
+        if getattr(args, "cant", None) is not None:
+            raise CLIError("--cant needs --radius (the curve it is the cant of)")
+        return None
+    from ..solvers.simulation.route import Curve
+    from .curving import _cant, _quantities
+    radius = _quantities(args.radius, "--radius", "length", "inch")
+    if len(radius) != 1 or radius[0] == 0:
+        raise CLIError(f"--radius {args.radius!r}: one nonzero radius, e.g. 1600m")
+    cant = _cant(args.cant or "0mm", args.cant_base)
+    return Curve.from_radius(radius[0], cant if radius[0] > 0 else -cant)
+
+
 def _cmd_linear_stability(args: argparse.Namespace) -> int:
     from ..solvers.stability.linear_stability import linear_stability
 
@@ -75,10 +90,19 @@ def _cmd_linear_stability(args: argparse.Namespace) -> int:
         refuse_unused(args, _SL_ONLY, "the linear analysis has no random track and no SL (add --sl for the SL "
                                       "branch beside it)")
     speeds = speed_range(args.speeds_mph)
+    curve = _curve_of(args)
+    if curve is not None and args.sl:
+        raise CLIError("--radius with --sl: the SL in a curve is not available yet; the linear analysis in the "
+                       "curve is (drop --sl)")
     model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     geometry, label = geometry_for(args, model)
     try:
-        res = linear_stability(model, geometry, speeds, frequency_band_hz=_frequency_band(args.frequency_band))
+        if curve is None:
+            res = linear_stability(model, geometry, speeds, frequency_band_hz=_frequency_band(args.frequency_band))
+        else:
+            from ..solvers.curving import linear_stability_in_curve
+            res = linear_stability_in_curve(model, geometry, speeds, curve,
+                                            frequency_band_hz=_frequency_band(args.frequency_band))
     except ValueError as exc:
         raise CLIError(str(exc)) from None
     out = res.to_dict()
@@ -118,7 +142,10 @@ def _print_linear(model, res, label, system: str = "us", sw=None):
     from ..units import speed_in
     unit, V = speed_in(system)
     band = res.inputs.get("frequency_band_hz")
-    print(f"{model.name}: linear stability at the equilibrium on {label}" +
+    cv = res.inputs.get("curve")
+    where = "" if cv is None else (f", in a curve of radius {cv['radius_in'] * 0.0254:.6g} m and cant "
+                                   f"{1e3 * cv['cant_rad']:.4g} mrad (at its steady-curving equilibrium)")
+    print(f"{model.name}: linear stability at the equilibrium on {label}{where}" +
           (f", modes {band[0]:g}-{band[1]:g} Hz" if band else ""))
     print(f"  {'speed':>7s} {'status':9s} {'least damped mode (Hz, damping ratio)':44s} {'rightmost real part':>22s}")
     print(f"  {'[' + unit + ']':>7s}")
@@ -131,6 +158,10 @@ def _print_linear(model, res, label, system: str = "us", sw=None):
     elif c["kind"] == "crossing":
         print(f"linear critical speed: {V(c['speed_mph']):.3f} {unit}: the {c['mode']} mode crosses into "
               f"instability at {c['frequency_hz']:.4f} Hz")
+    elif c["kind"] == "jump":
+        print(f"linear critical speed: {V(c['speed_mph']):.3f} {unit}: the equilibrium changes abruptly there and the "
+              f"{c['mode']} mode ({c['frequency_hz']:.4f} Hz) jumps across into instability (not a continuous "
+              "crossing: a contact jump of the geometry under a wheelset)")
     else:
         print(f"no linear critical speed: {c['note']}")
     if sw is not None:
@@ -147,7 +178,8 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 
     if args.linear:
         return _cmd_linear_stability(args)
-    refuse_unused(args, {"sl": "--sl", "frequency_band": "--frequency-band"}, "they are options of --linear")
+    refuse_unused(args, {"sl": "--sl", "frequency_band": "--frequency-band", "radius": "--radius", "cant": "--cant"},
+                  "they are options of --linear (the SL in a curve is not available yet)")
     speeds = speed_range(args.speeds_mph)
     model = model_for(args.vehicle, getattr(args, "carbody", None), args.level, args.creep_law)
     try:

@@ -8,7 +8,7 @@ and the report) draw and then save there, returning the paths.  :func:`plot_stud
 :class:`railgen.studies.StudyResult` has data for.
 
 One module per topic, as in :mod:`railgen.solvers`: :mod:`~railgen.plots.sl`, :mod:`~railgen.plots.stability`,
-:mod:`~railgen.plots.simulation`, :mod:`~railgen.plots.contact`, :mod:`~railgen.plots.design` and
+:mod:`~railgen.plots.simulation`, :mod:`~railgen.plots.contact`, :mod:`~railgen.plots.curving`, :mod:`~railgen.plots.design` and
 :mod:`~railgen.plots.studies`; what they share (the axes made when none are given, saving, units) is in
 ``_figures``.  Every function is importable from here.
 """
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from ._figures import save_figure, unit_of
 from .contact import plot_conicity, plot_effective_conicity
+from .curving import plot_curving
 from .design import plot_optimization_history, plot_sensitivity_tornado
 from .simulation import plot_acceleration_psd, plot_monte_carlo, plot_stroke_psd
 from .sl import (plot_describing_functions, plot_pdf_comparison, plot_psd_comparison, plot_sl_branch,
@@ -29,4 +30,4 @@ __all__ = ["plot_study", "save_figure", "unit_of", "plot_statlin_psd", "plot_tra
            "plot_sl_branch", "plot_least_damped", "plot_root_locus", "plot_mode_shape", "plot_describing_functions",
            "plot_psd_comparison", "plot_pdf_comparison", "plot_acceleration_psd", "plot_effective_conicity",
            "plot_stroke_psd", "plot_level_stability", "plot_monte_carlo", "plot_bifurcation", "plot_disturbed_runs",
-           "plot_conicity", "plot_sensitivity_tornado", "plot_optimization_history"]
+           "plot_conicity", "plot_sensitivity_tornado", "plot_optimization_history", "plot_curving"]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Segment", "Route", "curve_route", "cant_angle", "unbalanced_acceleration", "balance_speed"]
+__all__ = ["Segment", "Route", "Curve", "curve_route", "cant_angle", "unbalanced_acceleration", "balance_speed"]
 
 _KINDS = ("straight", "transition", "curve")
 
@@ -129,6 +129,12 @@ class Route:
         return {"curvature": k0 + (k1 - k0) * u, "curvature_rate": (k1 - k0) / length,
                 "cant": c0 + (c1 - c0) * u, "cant_rate": (c1 - c0) / length}
 
+    def to_dict(self) -> dict:
+        """The segments as JSON-ready dicts (lengths [in], curvatures [1/in], cants [rad])."""
+        return {"segments": [{"kind": sg.kind, "length_in": float(sg.length),
+                              "curvature_per_in": [float(sg.curvature_start), float(sg.curvature_end)],
+                              "cant_rad": [float(sg.cant_start), float(sg.cant_end)]} for sg in self.segments]}
+
     def in_time(self, speed: float, t):
         """The route run at a constant ``speed`` [in/s] from s = 0: curvature, cant and their time rates at times
         ``t`` [s] (d/dt = V d/ds); ``curvature_rate`` and ``cant_rate`` are then per second."""
@@ -137,6 +143,54 @@ class Route:
         got = self.at(speed * np.asarray(t, dtype=float))
         return {"curvature": got["curvature"], "curvature_rate": speed * got["curvature_rate"],
                 "cant": got["cant"], "cant_rate": speed * got["cant_rate"]}
+
+
+@dataclass(frozen=True)
+class Curve:
+    """A constant (circular) curve: its curvature and cant, the input of steady-state curving and of the analyses in
+    a curve.
+
+    Attributes
+    ----------
+    curvature : float
+        kappa = 1/R [1/in]; positive for a curve towards +y, 0 for tangent track.
+    cant : float
+        phi_se [rad], positive raising the outer rail of a curve towards +y.
+
+    Raises
+    ------
+    ValueError
+        A curvature or cant that is not finite, or a cant of 0.3 rad or more (the equations are first order in it).
+    """
+
+    curvature: float
+    cant: float = 0.0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.curvature) and math.isfinite(self.cant)):
+            raise ValueError(f"a curve's curvature and cant must be finite, got {self.curvature!r} and {self.cant!r}")
+        if abs(self.cant) >= 0.3:
+            raise ValueError(f"cant {self.cant:g} rad: the curved-track equations are first order in the cant "
+                             "(give it in radians, below 0.3)")
+
+    @classmethod
+    def from_radius(cls, radius: float, cant: float = 0.0) -> "Curve":
+        """The curve of ``radius`` [in] (negative: towards -y) and ``cant`` [rad]."""
+        if not math.isfinite(radius) or radius == 0:
+            raise ValueError(f"radius must be a finite, nonzero length (negative: a curve towards -y), got {radius!r}")
+        return cls(1.0 / radius, cant)
+
+    @property
+    def radius(self) -> float:
+        """R [in] (infinite on tangent track)."""
+        return math.inf if self.curvature == 0 else 1.0 / self.curvature
+
+    def inputs(self) -> np.ndarray:
+        """The generated models' curve input c = (kappa, kappadot, phi_se, phidot_se): the rates are zero."""
+        return np.array([self.curvature, 0.0, self.cant, 0.0])
+
+    def to_dict(self) -> dict:
+        return {"curvature_per_in": float(self.curvature), "radius_in": float(self.radius), "cant_rad": float(self.cant)}
 
 
 def curve_route(radius: float, cant: float, transition: float, curve: float, straight: float = 0.0) -> Route:

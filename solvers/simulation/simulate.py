@@ -46,6 +46,9 @@ class Simulation:
     track : numpy.ndarray or None
         The track input at each saved sample, shape (len(t), 2 n_axles): the alignment at each axle, then its rate
         (the model's ``u`` [in, in/s]), as the integration read it.
+    curve : numpy.ndarray or None
+        On a route, the curve's inputs at each saved sample, shape (len(t), 4): curvature [1/in], its rate [1/(in s)],
+        cant [rad], its rate [rad/s]; None on tangent track.
     """
 
     inputs: dict
@@ -56,9 +59,10 @@ class Simulation:
     stuck_fraction: float | None = 0.0
     speeds_mph: np.ndarray | None = field(default=None, repr=False)
     track: np.ndarray | None = field(default=None, repr=False)
+    curve: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z", "speeds_mph", "track")}
+        d = {k: v for k, v in asdict(self).items() if k not in ("t", "states", "z", "speeds_mph", "track", "curve")}
         return d
 
 
@@ -197,7 +201,25 @@ def _check_in_table(table, excursions, dt_saved, diverged_at_s=None) -> None:
                                   dt_saved)
 
 
-def _step_function(model, p, V, table, dt, flange):
+def _rhs_of(model, table, curved: bool = False):
+    """``rhs(x, u, p, V)`` of the model on a table; ``curved``: on a curved, canted track, with the curve's inputs
+    (kappa, kappadot, phi_se, phidot_se) appended to u (:meth:`railgen.models.ModelOnGeometry.curve_function`)."""
+    bound = model.on_geometry(table)
+    if not curved:
+        return bound.rhs
+    key = "_rhs_curve_appended"
+    if key not in bound.__dict__:
+        import casadi as ca
+        f = bound.curve_function("rhs_curve")
+        nu = f.size1_in(1)
+        X, U = ca.SX.sym("x", f.size1_in(0)), ca.SX.sym("u", nu + f.size1_in(2))
+        P, Vs = ca.SX.sym("p", f.size1_in(3)), ca.SX.sym("V")
+        bound.__dict__[key] = ca.Function("rhs", [X, U, P, Vs], [f(X, U[:nu], U[nu:], P, Vs)],
+                                          ["x", "u", "p", "V"], ["xdot"])
+    return bound.__dict__[key]
+
+
+def _step_function(model, p, V, table, dt, flange, curved: bool = False):
     """One RK4 step (half steps on the flange) with the centreplate Coulomb friction as a stick/slip constraint.
 
     The friction torque of bolster b acts on the rates as s_b D_b: D_b is the rhs effect of the full breakout torque
@@ -215,13 +237,15 @@ def _step_function(model, p, V, table, dt, flange):
     Stick and slip phases are integrated at RK4 accuracy; only the switching instants are resolved to the step.
     The speed is an input of the step (``rk4_step(x, u, V)``), so one compiled step serves every speed; ``V``
     here is where the friction's effect is measured (it does not depend on the speed, which is checked).
+    ``curved``: on a curved track, the curve's four inputs appended to every input sample (:func:`_rhs_of`).
     """
     import casadi as ca
     n, lateral, bolsters = _indices(model)
     m = len(model.manifest["inputs"]) // 2
-    rhs = model.on_geometry(table).rhs    # interpreted SX here: the whole step is compiled to C below
+    rhs = _rhs_of(model, table, curved)   # interpreted SX here: the whole step is compiled to C below
+    nu = rhs.size1_in(1)
     x = ca.MX.sym("x", n)
-    U = ca.MX.sym("u", 2 * m, 5)              # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
+    U = ca.MX.sym("u", nu, 5)                 # inputs at t, t+h/4, t+h/2, t+3h/4, t+h
     Vs = ca.MX.sym("V")
     p_free = np.array(p, dtype=float)
     for _, _, breakout in bolsters:
@@ -233,8 +257,8 @@ def _step_function(model, p, V, table, dt, flange):
         probe[b] = 1e-6
         p_one = p_free.copy()
         p_one[k] = p[k]
-        effect = [np.array(rhs(probe, np.zeros(2 * m), p_one, v)).ravel()
-                  - np.array(rhs(probe, np.zeros(2 * m), p_free, v)).ravel() for v in (V, 2.0 * V)]
+        effect = [np.array(rhs(probe, np.zeros(nu), p_one, v)).ravel()
+                  - np.array(rhs(probe, np.zeros(nu), p_free, v)).ravel() for v in (V, 2.0 * V)]
         if not np.allclose(effect[0], effect[1], rtol=1e-9, atol=1e-12 * np.max(np.abs(effect[0]))):
             raise ValueError(f"the centreplate friction ({breakout}) enters the model's rhs through the speed")
         D.append(effect[0])
@@ -313,25 +337,25 @@ def _step_function(model, p, V, table, dt, flange):
     return ca.Function("rk4_step", [x, U, Vs], [x_next, ca.sum1(stuck)], ["x", "u", "V"], ["x_next", "stuck"])
 
 
-def _compiled_step(model, p, V, geometry, dt, flange_clearance):
+def _compiled_step(model, p, V, geometry, dt, flange_clearance, curved: bool = False):
     """The RK4 step of :func:`_step_function` as ``rk4_step(x, u_flat, V) -> (x_next, stuck)`` compiled to C (cached
     by this case's numbers and the step's code; the speed is an input, so one library serves every speed)."""
-    flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance)
+    flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance, curved)
     # the step (RK4, flange half steps, stick check, with this case's parameters and table) compiled to C, cached
     from railgen.models import compile_function
-    return compile_function(flat, _step_key(model, p, geometry, dt, flange_clearance))
+    return compile_function(flat, _step_key(model, p, geometry, dt, flange_clearance, curved))
 
 
-def _interpreted_step(model, p, V, geometry, dt, flange_clearance):
+def _interpreted_step(model, p, V, geometry, dt, flange_clearance, curved: bool = False):
     """The RK4 step of :func:`_step_function` as ``rk4_step(x, u_flat, V) -> (x_next, stuck)``, the five input
     samples of a step flattened; interpreted (CasADi's virtual machine), :func:`_compiled_step` compiles it."""
     import casadi as ca
-    step = _step_function(model, p, V, geometry, dt, flange_clearance)
-    m = len(model.manifest["inputs"]) // 2
+    step = _step_function(model, p, V, geometry, dt, flange_clearance, curved)
+    nu = step.size1_in(1)
     x_sym = ca.MX.sym("x", step.size1_in(0))
-    u_flat = ca.MX.sym("uf", 2 * m * 5)
+    u_flat = ca.MX.sym("uf", nu * 5)
     v_sym = ca.MX.sym("V")
-    xn, st = step(x_sym, ca.reshape(u_flat, 2 * m, 5), v_sym)
+    xn, st = step(x_sym, ca.reshape(u_flat, nu, 5), v_sym)
     return ca.Function("rk4_step", [x_sym, u_flat, v_sym], [xn, st])
 
 
@@ -347,15 +371,18 @@ def _run_steps_python(flat, x_init, Ustack, speeds_in_s):
     return X, S
 
 
-def _step_key(model, p, geometry, dt, flange_clearance) -> str:
+def _step_key(model, p, geometry, dt, flange_clearance, curved: bool = False) -> str:
     """The cache key of a compiled step: this case's numbers (not the speed: an input of the step), the model's rhs
     and the step's own code (a changed step never reuses a library built from an older one)."""
     import hashlib
     import inspect
     from .. import roles
-    rhs = model.manifest["functions"].get("rhs_local") or model.manifest["functions"]["rhs"]
+    name = "rhs_curve_local" if curved else "rhs_local"
+    rhs = model.manifest["functions"].get(name) or model.manifest["functions"]["rhs"]
     code = (inspect.getsource(_step_function) + inspect.getsource(_indices) + inspect.getsource(roles)
             + rhs["sha256"] + geometry.key).encode()
+    if curved:
+        code += inspect.getsource(_rhs_of).encode()
     case = hashlib.sha256(np.concatenate([np.asarray(p, float), [dt, flange_clearance]]).tobytes() + code
                           ).hexdigest()[:16]
     return f"{model.name}-{model.manifest['key'][:12]}-step-{case}"
@@ -385,14 +412,14 @@ def _run_steps(flat, x_init, Ustack, speeds_in_s):
     return X, S
 
 
-def _cvodes_function(model, p, V, table, h, m):
-    """One output interval of length h by CVODES (adaptive BDF with the CasADi Jacobian), the alignment linear in
-    time inside the interval."""
+def _cvodes_function(model, p, V, table, h, m, curved: bool = False):
+    """One output interval of length h by CVODES (adaptive BDF with the CasADi Jacobian), the alignment (and the
+    curve's inputs) linear in time inside the interval."""
     import casadi as ca
-    f = model.on_geometry(table).rhs
-    n2 = f.size1_in(0)
+    f = _rhs_of(model, table, curved)
+    n2, nu = f.size1_in(0), f.size1_in(1)
     x, t = ca.SX.sym("x", n2), ca.SX.sym("t")
-    uk, uk1 = ca.SX.sym("uk", 2 * m), ca.SX.sym("uk1", 2 * m)
+    uk, uk1 = ca.SX.sym("uk", nu), ca.SX.sym("uk1", nu)
     u = uk + (t / h) * (uk1 - uk)
     dae = {"x": x, "t": t, "p": ca.vertcat(uk, uk1), "ode": f(x, u, ca.DM(p), V)}
     return ca.integrator("cvodes_interval", "cvodes", dae, 0.0, h, {"abstol": 1e-9, "reltol": 1e-7})
@@ -400,8 +427,8 @@ def _cvodes_function(model, p, V, table, h, m):
 
 def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None = 6, duration_s: float = 100.0,
              seed: int = 0, *, dt: float = 0.002, flange_clearance: float | None = None, save_every: int = 5,
-             parameters=None, x0=None, method: str = "rk4", track=UNSET) -> Simulation:
-    """Simulate the nonlinear model on a random alignment realization.
+             parameters=None, x0=None, method: str = "rk4", track=UNSET, route=None) -> Simulation:
+    """Simulate the nonlinear model on a random alignment realization, on tangent track or along a route of curves.
 
     Parameters
     ----------
@@ -437,6 +464,10 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
         jump makes an adaptive integrator stall where the bolster sticks.
     track : int, optional
         Deprecated name of ``track_class``.
+    route : railgen.solvers.simulation.route.Route, optional
+        The track's curvature and cant along the run, from its start (s = 0 at t = 0, run at the speed; the run must
+        end on the route): the model's curved-track right-hand side with the curve's inputs of the carbody's
+        centre (``rhs_curve``; the irregularities on top).  Default: tangent track.
 
     Returns
     -------
@@ -471,23 +502,33 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
         u, udot = axle_inputs(realization, V, tau, tq, lead_ft=lead)
     Uall = np.hstack([u, udot]).T                                  # (2m, 4 N + 1)
     m = len(tau)
-    Ustack = np.empty((2 * m * 5, n_steps))
+    curved = route is not None
+    Cq = None
+    if curved:
+        if V * tq[-1] > route.length * (1 + 1e-12):
+            raise ValueError(f"the run of {duration_s:g} s at {speed_mph:g} mph covers {V * tq[-1]:.6g} in, beyond the "
+                             f"route's {route.length:.6g} in: shorten duration_s or lengthen the route")
+        c = route.in_time(V, tq)
+        Cq = np.vstack([c["curvature"], c["curvature_rate"], c["cant"], c["cant_rate"]])     # (4, 4 N + 1)
+    Uext = Uall if Cq is None else np.vstack([Uall, Cq])
+    nu = Uext.shape[0]
+    Ustack = np.empty((nu * 5, n_steps))
     for j in range(5):
-        Ustack[2 * m * j:2 * m * (j + 1)] = Uall[:, j:j + 4 * n_steps:4]
+        Ustack[nu * j:nu * (j + 1)] = Uext[:, j:j + 4 * n_steps:4]
     x_init = _initial_state(model, x0)
     if method == "rk4":
-        flat = _compiled_step(model, p, V, geometry, dt, flange_clearance)
+        flat = _compiled_step(model, p, V, geometry, dt, flange_clearance, curved)
         X, S = _run_steps(flat, x_init, Ustack, np.full(n_steps, V))
     elif method == "rk4_python":
-        flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance)
+        flat = _interpreted_step(model, p, V, geometry, dt, flange_clearance, curved)
         X, S = _run_steps_python(flat, x_init, Ustack, np.full(n_steps, V))
     elif method == "cvodes":
         if any(i["kind"] == "coulomb" for i in model.manifest["nonlinear_elements"].values()):
             raise ValueError("method 'cvodes' needs a model without Coulomb friction (the ideal friction's jump "
                              "stalls an adaptive integrator where the bolster sticks); use method 'rk4', which "
                              "handles stick/slip")
-        F = _cvodes_function(model, p, V, geometry, dt, m)
-        ends = np.vstack([Ustack[:2 * m], Ustack[2 * m * 4:2 * m * 5]])     # inputs at both ends of each interval
+        F = _cvodes_function(model, p, V, geometry, dt, m, curved)
+        ends = np.vstack([Ustack[:nu], Ustack[nu * 4:nu * 5]])     # inputs at both ends of each interval
         try:
             X = F.mapaccum("simulate", n_steps, 1, {})(x0=x_init, p=ends)["xf"]
         except RuntimeError as exc:
@@ -514,8 +555,10 @@ def simulate(model, geometry, speed_mph: float = 40.0, track_class: int | None =
               "duration_s": duration_s,
               "seed": seed, "dt": dt, "flange_clearance": flange_clearance, "method": method,
               "parameters": dict(parameters or {})}
+    if curved:
+        inputs["route"] = route.to_dict()
     return Simulation(inputs, t[keep], X[:, keep].T, z, model.states, _stuck_share(model, S),
-                      track=Uall[:, ::4][:, keep].T)
+                      track=Uall[:, ::4][:, keep].T, curve=None if Cq is None else Cq[:, ::4][:, keep].T)
 
 
 def _initial_state(model, x0) -> np.ndarray:

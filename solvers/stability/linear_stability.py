@@ -35,6 +35,14 @@ IN_S_PER_MPH = 17.6
 #: a real part below this [1/s] counts as stable (the rounding of the eigenvalues of a model at rest)
 _STABLE_BELOW = 1e-9
 
+#: a rightmost real part farther than this [1/s] from zero on both sides of the located critical speed (within
+#: twice its accuracy) is a jump across the axis, not a continuous crossing
+_JUMP_REAL = 0.05
+
+#: in a curve, the largest change of a lateral coordinate [in] and of an angle [rad] in one Newton step (a step of
+#: the linearization beyond them is shortened to them)
+_MAX_STEP = {"lateral": 0.05, "angle": 0.005}
+
 
 def _speeds(speeds_mph) -> np.ndarray:
     v = np.atleast_1d(np.asarray(speeds_mph, dtype=float))
@@ -46,14 +54,23 @@ def _speeds(speeds_mph) -> np.ndarray:
 
 
 class _Linearizer:
-    """The model on its geometry at given parameters: equilibrium, Jacobian and modes at any speed."""
+    """The model on its geometry at given parameters: equilibrium, Jacobian and modes at any speed; on tangent
+    track, or in a constant curve (``curve``: the curve input c = (kappa, kappadot, phi_se, phidot_se) of
+    :meth:`railgen.models.ModelOnGeometry.curve_function`)."""
 
-    def __init__(self, model, geometry, parameters=None):
+    def __init__(self, model, geometry, parameters=None, curve=None):
         self.model = model
         self.bound = model.on_geometry(geometry)
         self.table = self.bound.table
         self.p = model.parameters(**(parameters or {}))
-        self.jac = self.bound.rhs_jacobian()
+        self.curve = None if curve is None else np.asarray(curve, dtype=float)
+        self.entered_in_steps = False
+        if self.curve is None:
+            self.jac, self._rhs = self.bound.rhs_jacobian(), self.bound.rhs
+        else:
+            jac, rhs = self.bound.curve_jacobian(), self.bound.curve_function("rhs_curve")
+            self.jac = lambda x, u, p, V: jac(x, u, self.curve, p, V)               # noqa: E731
+            self._rhs = lambda x, u, p, V: rhs(x, u, self.curve, p, V)              # noqa: E731
         roles = model.state_roles
         self.n = len(roles)
         self.nu = len(model.manifest["inputs"])
@@ -76,7 +93,10 @@ class _Linearizer:
         return np.abs(np.diag(M))
 
     def equilibrium(self, V_in_s: float, x0=None, tol: float = 1e-10, max_iter: int = 40):
-        """The stationary state (rates zero) at speed V [in/s]: (x, converged, residual)."""
+        """The stationary state (rates zero) at speed V [in/s]: (x, converged, residual).  In a curve: damped
+        Newton, and where that fails the curve entered in steps (:meth:`_curve_equilibrium`)."""
+        if self.curve is not None:
+            return self._curve_equilibrium(V_in_s, x0, tol)
         x = np.zeros(self.n) if x0 is None else np.array(x0, dtype=float)
         u = np.zeros(self.nu)
         for k in range(self.n):
@@ -85,7 +105,7 @@ class _Linearizer:
         scale = 1.0
         res = np.inf
         for _ in range(max_iter):
-            f = np.asarray(self.bound.rhs(x, u, self.p, V_in_s)).ravel()[self.rate_rows]
+            f = np.asarray(self._rhs(x, u, self.p, V_in_s)).ravel()[self.rate_rows]
             res = float(np.max(np.abs(f))) if f.size else 0.0
             if res <= tol * scale:
                 return x, True, res
@@ -96,8 +116,77 @@ class _Linearizer:
             except np.linalg.LinAlgError:
                 return x, False, res
             x[self.disp] += dx
-            scale = max(1.0, float(np.max(np.abs(np.asarray(self.bound.rhs(x, u, self.p, V_in_s))))))
+            scale = max(1.0, float(np.max(np.abs(np.asarray(self._rhs(x, u, self.p, V_in_s))))))
         return x, False, res
+
+    def _damped_newton(self, V_in_s: float, x0, tol: float, max_iter: int = 200):
+        """Newton on the accelerations and internal rates in the displacements (rates zero), each step limited to
+        :data:`_MAX_STEP` and shortened until the residual's norm decreases: in a curve the start (the centred
+        state) is far from the equilibrium, and the piecewise-linear springs (a dead band not yet closed) and the
+        creep law's saturation make its linearization a poor guide there.  Returns (x, converged, residual)."""
+        x = np.zeros(self.n) if x0 is None else np.array(x0, dtype=float)
+        roles = self.model.state_roles
+        x[[k for k, r in enumerate(roles) if r.rate]] = 0.0
+        limit = np.array([_MAX_STEP["lateral"] if roles[k].dof == "lateral" else
+                          _MAX_STEP["angle"] if roles[k].dof in ("yaw", "roll") else np.inf for k in self.disp])
+        u = np.zeros(self.nu)
+
+        def residual(xx):
+            return np.asarray(self._rhs(xx, u, self.p, V_in_s)).ravel()[self.rate_rows]
+
+        f = residual(x)
+        res = float(np.max(np.abs(f))) if f.size else 0.0
+        for _ in range(max_iter):
+            if res <= tol:
+                return x, True, res
+            J = np.asarray(self.jac(x, u, self.p, V_in_s)[0])[np.ix_(self.rate_rows, self.disp)]
+            if not np.all(np.isfinite(J)):
+                return x, False, res
+            dx = np.linalg.lstsq(J, -f, rcond=None)[0]
+            big = float(np.max(np.abs(dx) / limit))
+            if big > 1.0:
+                dx = dx / big
+            norm = float(np.linalg.norm(f))
+            for _ in range(30):
+                trial = x.copy()
+                trial[self.disp] += dx
+                ft = residual(trial)
+                if np.all(np.isfinite(ft)) and np.linalg.norm(ft) < norm:
+                    break
+                dx = 0.5 * dx
+            else:
+                return x, False, res
+            x, f = trial, ft
+            res = float(np.max(np.abs(f)))
+        return x, res <= tol, res
+
+    def _curve_equilibrium(self, V_in_s: float, x0, tol: float, min_fraction: float = 1.0 / 64):
+        """The equilibrium in the curve: damped Newton from ``x0`` (default the centred state), and where that fails
+        the curve entered in steps (curvature and cant scaled from the fraction solved so far, the step halved down
+        to ``min_fraction``); :attr:`entered_in_steps` says whether it was.  Returns (x, converged, residual)."""
+        target = self.curve
+        self.entered_in_steps = False
+        x, ok, res = self._damped_newton(V_in_s, x0, tol)
+        if ok:
+            return x, ok, res
+        done, step = 0.0, 0.5
+        x = None if x0 is None else np.array(x0, dtype=float)
+        try:
+            while done < 1.0:
+                s = min(1.0, done + step)
+                self.curve = s * target
+                xs, ok, res = self._damped_newton(V_in_s, x, tol)
+                if ok:
+                    x, done = xs, s
+                    step = min(2.0 * step, 1.0)
+                else:
+                    step *= 0.5
+                    if step < min_fraction:
+                        return (xs if x is None else x), False, res
+        finally:
+            self.curve = target
+        self.entered_in_steps = True
+        return x, True, res
 
     def modes_at(self, V_in_s: float, x=None):
         """(eigenvalues, coordinate shapes, state matrix) of the model linearized at x (default the centred
@@ -179,7 +268,8 @@ class LinearStability:
         The first loss of stability (None when the model stays stable over the range, or is unstable at its first
         speed).
     critical : dict or None
-        {speed_mph, kind ("crossing"), mode, frequency_hz, damping_ratio_before, mode_shape}; for a model unstable
+        {speed_mph, kind ("crossing", or "jump" where the rightmost real part jumps across zero: the equilibrium
+        moves abruptly), mode, frequency_hz, damping_ratio_before, mode_shape}; for a model unstable
         at the first speed {kind: "unstable_at_first_speed", ...}.
     equilibrium_offset_in : list of float
         Per speed, the largest wheelset excursion of the equilibrium [in] (zero for a symmetric geometry).
@@ -264,7 +354,7 @@ def _shape(shape, names) -> dict:
 
 
 def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: float = 1e-4,
-                     frequency_band_hz=None) -> LinearStability:
+                     frequency_band_hz=None, curve=None, x0=None) -> LinearStability:
     """Eigenvalues of a model linearized at its equilibrium over a speed range, and the linear critical speed.
 
     Parameters
@@ -284,6 +374,9 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
     frequency_band_hz : (float, float), optional
         Only oscillatory modes in this band decide stability and the least damped mode (e.g. (2, 20) for the
         lateral modes of a peer's comparison); default every mode.
+    curve : railgen.solvers.curving.Curve, optional
+        A constant curve: the model is linearized at its steady-curving equilibrium at each speed (the linear
+        critical speed in the curve); default the tangent track.
 
     Returns
     -------
@@ -297,7 +390,7 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
     from railgen.geometry import GeometryTableError
 
     speeds = _speeds(speeds_mph)
-    lin = _Linearizer(model, geometry, parameters)
+    lin = _Linearizer(model, geometry, parameters, None if curve is None else curve.inputs())
     band = None if frequency_band_hz is None else (float(frequency_band_hz[0]), float(frequency_band_hz[1]))
     lat_idx = model.wheelset_lateral_indices()
 
@@ -322,7 +415,7 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
         sel = in_band(lam)
         return float(np.max(lam[sel].real)) if np.any(sel) else -np.inf
 
-    pts, xs = [], None
+    pts, xs = [], (None if x0 is None else np.asarray(x0, dtype=float))
     for v in speeds:
         x, status, lam, shapes = solve(v, xs)
         if status == SLStatus.STABLE:
@@ -380,7 +473,12 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
             x0 = pts[k][0]
             g = lambda v: rightmost_real(v, x0)                       # noqa: E731
             v_star = brentq(g, float(speeds[k]), float(speeds[k + 1]), xtol=xtol_mph)
-            x, _, lam, sh = solve(v_star, x0)
+            # a continuous crossing, or a jump of the rightmost real part across zero (the equilibrium moves
+            # abruptly: a contact jump of the geometry under a wheelset in a curve): then the unstable side's mode
+            below, above = (g(min(max(v_star + d, float(speeds[k])), float(speeds[k + 1])))
+                            for d in (-2 * xtol_mph, 2 * xtol_mph))
+            jump = below < -_JUMP_REAL and above > _JUMP_REAL
+            x, _, lam, sh = solve(min(v_star + 2 * xtol_mph, float(speeds[k + 1])) if jump else v_star, x0)
             sel = np.flatnonzero(in_band(lam))
             j = int(sel[np.argmax(lam[sel].real)])
             # the tracked mode it is: the nearest in shape at the first unstable speed
@@ -389,13 +487,15 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
                      (abs(lam[j]) + abs(pts[k + 1][2][i]) + 1e-12) for i in range(after.shape[1])]
             mode = label_of(k + 1, int(np.argmax(score)))
             before = next((m for m in (modes.get(mode),) if m), None)
-            critical = {"speed_mph": float(v_star), "kind": "crossing", "mode": mode,
+            critical = {"speed_mph": float(v_star), "kind": "jump" if jump else "crossing", "mode": mode,
                         "frequency_hz": float(abs(lam[j].imag) / (2 * np.pi)),
                         "damping_ratio_before": (before["damping_ratio"][k] if before else None),
                         "mode_shape": _shape(sh[:, j], names)}
     offsets = [float(np.max(np.abs(p[0][lat_idx]))) if lat_idx else 0.0 for p in pts]
     inputs = {"model": model.name, "geometry": lin.table.describe(), "parameters": dict(parameters or {}),
               "frequency_band_hz": list(band) if band else None, "analysis": "linear"}
+    if curve is not None:
+        inputs["curve"] = curve.to_dict()
     return LinearStability(inputs, [float(v) for v in speeds], [str(s) for s in stat], least, right, modes,
-                           critical["speed_mph"] if critical and critical["kind"] == "crossing" else None,
+                           critical["speed_mph"] if critical and critical["kind"] in ("crossing", "jump") else None,
                            critical, offsets, eigs, shape_out)
