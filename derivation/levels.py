@@ -27,7 +27,7 @@ from .symbols import (CREEP_FORCES, GEOMETRY_FUNCTIONS, KINEMATIC, NAMED_GEOMETR
                       Delta_L, Delta_N, Delta_psi, F_Lx, F_Ly, F_Rx, F_Ry, F_susp_y, M_Lz, M_Rz, M_susp_z, a, a1,
                       delta0, mu, delta_L, delta_m, delta_R, dy, lam, phi, phidot, phidot_se, r0, r_L, r_m, r_R, s_L,
                       s_R, y, y_r, y_rdot, ydot)
-from .wheelset import GENERAL_ASSUMPTIONS, Assumption, general_equations
+from .wheelset import GENERAL_ASSUMPTIONS, NO_CURVE, Assumption, general_equations
 
 __all__ = ["Level", "WheelsetEquations", "LEVELS", "level", "derive", "named_definitions", "parity"]
 
@@ -329,7 +329,7 @@ def _linear_creep_forces(creepages: dict, spin_moment: bool = True, per_wheel: b
 
 def _general(spin_moment: bool = True, contact_shift: bool = False, roll_lever: str = "exact",
              curving: bool = False):
-    g = general_equations(contact_shift, roll_lever, curving) if curving else general_equations(contact_shift, roll_lever)
+    g = general_equations(contact_shift, roll_lever, curving)
     return g.lateral, g.yaw
 
 
@@ -398,9 +398,10 @@ def _derived(name: str, spin_moment: bool = True, contact_shift: bool = False,
              roll_lever: str = "exact", curving: bool = False) -> tuple[sp.Expr, sp.Expr]:
     if name == "general":
         return _general(spin_moment, contact_shift, roll_lever, curving)
-    if curving:
-        return _DERIVE[name](spin_moment, curving=True)
-    return _DERIVE[name](spin_moment)
+    if not curving:
+        # the tangent track is the curve's inputs at zero: the same derivation serves both
+        return tuple(e.xreplace(NO_CURVE) for e in _derived(name, spin_moment, contact_shift, roll_lever, True))
+    return _DERIVE[name](spin_moment, curving=True)
 
 
 def _track_inputs(lat: sp.Expr, yaw_: sp.Expr) -> dict:

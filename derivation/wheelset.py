@@ -24,7 +24,7 @@ __all__ = [
     "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",
     "Fz_star", "Mphi_star", "newton_euler", "normal_load_problem", "normal_loads", "Assumption",
     "GENERAL_ASSUMPTIONS", "GeneralEquations", "general_equations", "gravitational_definitions",
-    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS", "CURVING_ASSUMPTIONS",
+    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS", "CURVING_ASSUMPTIONS", "NO_CURVE",
 ]
 
 # Tags on the contributions to the normal-load problem, so that A.6.5-A.6.8 and A.6.13 can remove them by name.
@@ -307,6 +307,10 @@ def _drop_small_creep_terms(expr: sp.Expr, small=SMALL_ANGLES) -> sp.Expr:
     return unmask_inclinations(c0 + c1)
 
 
+#: the curve's inputs at zero: the tangent track
+NO_CURVE = {c: sp.Integer(0) for c in CURVE}
+
+
 @lru_cache(maxsize=None)
 def general_equations(contact_shift: bool = False, roll_lever: str = "exact", curving: bool = False) -> GeneralEquations:
     """Derive the general lateral and yaw equations A.6.18, A.6.19 from the Newton-Euler equations.
@@ -330,8 +334,14 @@ def general_equations(contact_shift: bool = False, roll_lever: str = "exact", cu
         In the axes that follow a curved, canted track (:data:`CURVING_ASSUMPTIONS`): the curve's inputs
         kappa, kappadot, phi_se, phidot_se are small quantities of the first order beside the small angles.  The
         normal-load problem is the tangent track's (its curve terms are inertial and drop with the quasi-static
-        assumption).
+        assumption).  The tangent track's equations are the curved ones with the curve's inputs at zero (every
+        term the curve adds vanishes with them), so one derivation serves both.
     """
+    if not curving:
+        g = general_equations(contact_shift, roll_lever, True)
+        return GeneralEquations(lateral=g.lateral.xreplace(NO_CURVE), yaw=g.yaw.xreplace(NO_CURVE),
+                                definitions=g.definitions, normal_load_static=g.normal_load_static,
+                                assumptions=tuple(a for a in g.assumptions if a not in CURVING_ASSUMPTIONS))
     if roll_lever != "exact" and not contact_shift:
         raise ValueError("roll_lever 'lateral' is an option of the contact points at their table positions "
                          "(contact_shift)")

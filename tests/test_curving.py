@@ -15,20 +15,20 @@ from railgen.solvers.curving import CurvingStatus, steady_curving
 # the derivation's tests share one worker (the symbolic derivation is cached in the process)
 pytestmark = pytest.mark.xdist_group("derivation")
 
-ZERO_CURVE = {c: 0 for c in S.CURVE}
-
 
 @pytest.mark.parametrize("level", ["conical", "linear_profile", "small_angle", "thesis", "linear_creep"])
 def test_curved_equations_are_the_tangent_ones_at_zero_curvature_and_the_frame_rates_enter_as_the_wheelsets(level):
-    """At kappa = phi_se = 0 (and their rates) the curved-track equations are the tangent track's, the same
-    expression.  The frame's yaw rate V kappa enters the creep forces as the wheelset's own yaw rate psidot does (the
-    coefficient of kappa is V times psidot's, the yaw inertia's I_wx psiddot aside), and the frame's roll rate
-    phidot_se as the wheelset's roll rate phidot (where the level keeps phidot); the other terms are the closed forms
-    M (V^2 kappa - g phi_se) and I_wx V kappadot."""
+    """The terms the curve adds at every level: the frame's yaw rate V kappa enters the creep forces as the
+    wheelset's own yaw rate psidot does (the coefficient of kappa is V times psidot's, the yaw inertia's I_wx psiddot
+    aside), and the frame's roll rate phidot_se as the wheelset's roll rate phidot (where the level keeps phidot);
+    the others are the closed forms M (V^2 kappa - g phi_se) and I_wx V kappadot, and nothing else is added.
+
+    (The tangent track's equations are the curved ones at zero curve by construction, one derivation serving both;
+    that they are the thesis's is tests/test_seed_equations.py, and the tangent functions generated from them were
+    byte-identical to those generated before the curve was added, at every level and creep law.)"""
     tangent, curved = derive(level), derive(level, curving=True)
     for eq in ("lateral", "yaw"):
         t, c = sp.expand(getattr(tangent, eq)), sp.expand(getattr(curved, eq))
-        assert getattr(curved, eq).xreplace(ZERO_CURVE) == getattr(tangent, eq)
         extra = sp.expand(c - t)
         inertial = S.M * S.V**2 if eq == "lateral" else 0
         assert sp.simplify(extra.coeff(S.kappa) - S.V * t.coeff(S.psidot) - inertial) == 0
@@ -48,7 +48,7 @@ def test_general_equations_gain_the_unbalanced_force_and_the_frames_inertia():
     t, c = general_equations(), general_equations(curving=True)
     assert sp.expand(c.lateral - t.lateral - S.M * (S.V**2 * S.kappa - S.g * S.phi_se)) == 0
     assert sp.expand(c.yaw - t.yaw - S.I_wx * S.V * S.kappadot - S.I_wy * S.V / S.r0 * S.phidot_se) == 0
-    assert c.lateral.xreplace(ZERO_CURVE) == t.lateral and c.yaw.xreplace(ZERO_CURVE) == t.yaw
+    assert not t.lateral.has(*S.CURVE) and not t.yaw.has(*S.CURVE)
 
 
 def test_curved_creepages_hold_the_gauge_spin_and_roll_rate_terms():

@@ -231,8 +231,9 @@ def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, para
     """The linear stability of a vehicle in a constant curve: the eigenvalues of the model linearized at its
     steady-curving equilibrium at each speed, and the linear critical speed in the curve.
 
-    The first speed's equilibrium is :func:`steady_curving`'s (run into the curve where Newton alone finds none);
-    from there :func:`railgen.solvers.stability.linear_stability.linear_stability` continues it in speed.
+    Every speed's equilibrium is :func:`steady_curving`'s, from the last speed's (the vehicle run into the curve
+    where Newton alone finds none); :func:`railgen.solvers.stability.linear_stability.linear_stability` linearizes
+    there and locates the critical speed.
 
     Parameters
     ----------
@@ -245,11 +246,13 @@ def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, para
     Returns
     -------
     railgen.solvers.stability.linear_stability.LinearStability
-        With ``inputs["curve"]``; a first speed without a steady state starts from the centred state (its status
-        then says whether an equilibrium was found).
+        With ``inputs["curve"]``; a speed without a steady state has the status ``not_converged``.
     """
     from ..stability.linear_stability import linear_stability
-    speeds = np.atleast_1d(np.asarray(speeds_mph, dtype=float))
-    start = steady_curving(model, geometry, float(speeds[0]), curve, parameters=parameters)
-    return linear_stability(model, geometry, speeds, parameters=parameters, curve=curve,
-                            x0=start.state if start.converged else None, **options)
+
+    def equilibrium(V_in_s, x0):
+        r = steady_curving(model, geometry, V_in_s / IN_S_PER_MPH, curve, parameters=parameters, x0=x0)
+        return r.state, r.converged, r.residual
+
+    return linear_stability(model, geometry, speeds_mph, parameters=parameters, curve=curve,
+                            equilibrium=equilibrium, **options)

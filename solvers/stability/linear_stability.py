@@ -354,7 +354,7 @@ def _shape(shape, names) -> dict:
 
 
 def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: float = 1e-4,
-                     frequency_band_hz=None, curve=None, x0=None) -> LinearStability:
+                     frequency_band_hz=None, curve=None, x0=None, equilibrium=None) -> LinearStability:
     """Eigenvalues of a model linearized at its equilibrium over a speed range, and the linear critical speed.
 
     Parameters
@@ -374,9 +374,16 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
     frequency_band_hz : (float, float), optional
         Only oscillatory modes in this band decide stability and the least damped mode (e.g. (2, 20) for the
         lateral modes of a peer's comparison); default every mode.
-    curve : railgen.solvers.curving.Curve, optional
+    curve : railgen.solvers.simulation.route.Curve, optional
         A constant curve: the model is linearized at its steady-curving equilibrium at each speed (the linear
         critical speed in the curve); default the tangent track.
+    x0 : array_like, optional
+        Where the first speed's equilibrium is sought from (default the centred state); each next speed starts
+        from the last.
+    equilibrium : callable, optional
+        ``equilibrium(V_in_s, x0) -> (x, converged, residual)``, the stationary state at a speed [in/s] from a
+        start; default Newton on the model (:func:`railgen.solvers.curving.linear_stability_in_curve` gives
+        steady curving's, which runs the vehicle into the curve where Newton alone finds no steady state).
 
     Returns
     -------
@@ -400,8 +407,10 @@ def linear_stability(model, geometry, speeds_mph, *, parameters=None, xtol_mph: 
         f = np.abs(lam.imag) / (2 * np.pi)
         return np.isfinite(lam) & (np.abs(lam.imag) > 1e-9) & (f >= band[0]) & (f <= band[1])
 
+    find = lin.equilibrium if equilibrium is None else equilibrium
+
     def solve(v_mph, x0=None):
-        x, ok, res = lin.equilibrium(v_mph * IN_S_PER_MPH, x0)
+        x, ok, res = find(v_mph * IN_S_PER_MPH, x0)
         status = SLStatus.STABLE if ok else SLStatus.NOT_CONVERGED
         try:
             lin.table.check_excursions(x[lat_idx])
