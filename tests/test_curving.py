@@ -276,3 +276,24 @@ def test_curving_command_tables_json_units_and_errors(capsys):
         assert needle in capsys.readouterr().err
     assert main(["stability", "--linear", "--vehicle", "coach", "--cant", "110mm", "--speeds", "100,200km/h"]) == 2
     assert "--cant needs --radius" in capsys.readouterr().err
+
+
+def test_simulate_command_runs_into_a_curve(capsys):
+    """``railgen simulate --radius``: the run goes along a straight and a clothoid into the curve (the route in its
+    JSON, in SI), its excursions' means there are the steady-curving offsets' (to 10 % on ERRI low track), and an
+    option of the curve without --radius is refused, naming it."""
+    import json
+    from railgen.cli import main
+    argv = ["simulate", "--vehicle", "coach", "--speed", "160km/h", "--track", "erri:low", "--duration", "10",
+            "--transient", "6", "--radius", "1600m", "--cant", "110mm", "--transition", "100m", "--straight", "20m"]
+    assert main(argv + ["--json", "--units", "si"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = [sg["kind"] for sg in out["inputs"]["route"]["segments"]]
+    assert kinds == ["straight", "transition", "curve"]
+    assert out["inputs"]["route"]["segments"][1]["length_m"] == pytest.approx(100.0, rel=1e-12)
+    m, geo = _vehicle_case("coach_half_thesis", "coach")
+    steady = steady_curving(m, geo, 160 / 1.609344, Curve.from_radius(1600 / 0.0254, cant_angle(110.0, 1500.0)))
+    for i, y in enumerate(steady.lateral_in, start=1):
+        assert out["mean"][f"excursion_{i}"] == pytest.approx(y * 0.0254, rel=0.1)
+    assert main(["simulate", "--vehicle", "coach", "--speed", "160km/h", "--duration", "2", "--cant", "110mm"]) == 2
+    assert "--cant needs --radius" in capsys.readouterr().err

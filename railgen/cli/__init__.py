@@ -114,6 +114,16 @@ def build_parser() -> argparse.ArgumentParser:
     si.add_argument("--seed", type=int, default=0)
     si.add_argument("--dt", type=float, default=0.002, help="RK4 step [s], halved on the flange (default 0.002)")
     si.add_argument("--transient", type=float, default=5.0, help="seconds dropped before the statistics")
+    si.add_argument("--radius", help="run into a curve of this radius (e.g. 1600m; negative towards the right): a "
+                    "straight (--straight), a clothoid transition (--transition), then the curve (dynamic curving)")
+    si.add_argument("--cant", help="with --radius: the outer rail's height over --cant-base (110mm) or the cant angle "
+                    "(0.0734rad); default none")
+    si.add_argument("--cant-base", default="1500mm", help="with --cant as a height: the distance it is over "
+                    "(default 1500mm)")
+    si.add_argument("--transition", default="100m", help="with --radius: the clothoid's length (default 100m)")
+    si.add_argument("--straight", default="50m", help="with --radius: the straight before it (default 50m)")
+    si.add_argument("--curve-length", help="with --radius: the curve's length, then a transition out and the "
+                    "straight again (default: the curve to the end of the run)")
     si.add_argument("--save", help="folder for traces.npz, spectra.json, summary.json")
     si.add_argument("--plot", help="folder for the PSD (90 %% band) and PDF figures (PNG and SVG)")
     si.add_argument("--json", action="store_true")

@@ -258,6 +258,42 @@ def _length_unit(args, model) -> str:
     return "mm" if system == "si" else "in"
 
 
+def _route_of(args):
+    """The route of ``simulate --radius``: a straight, a clothoid into the curve, the curve (to the run's end, or for
+    --curve-length, then out again); None without --radius."""
+    if getattr(args, "radius", None) is None:
+        unused = [o for o, v in (("--cant", args.cant), ("--curve-length", args.curve_length)) if v is not None]
+        if unused:
+            raise CLIError(f"{', '.join(unused)} needs --radius (the curve to run into)")
+        return None
+    from ..solvers.simulation.route import Route, Segment, curve_route
+    from ..units import IN_S_PER_MPH
+    from .curving import _cant, _quantities
+    radius = _quantities(args.radius, "--radius", "length", "inch")
+    if len(radius) != 1 or radius[0] == 0:
+        raise CLIError(f"--radius {args.radius!r}: one nonzero radius, e.g. 1600m")
+    R = radius[0]
+    cant = _cant(args.cant or "0mm", args.cant_base)
+    cant = cant if R > 0 else -cant
+    (transition,), (straight,) = (_quantities(v, o, "length", "inch") for v, o in
+                                  ((args.transition, "--transition"), (args.straight, "--straight")))
+    if not transition > 0 or straight < 0:
+        raise CLIError("--transition must be a positive length and --straight not negative")
+    if args.curve_length is not None:
+        (length,) = _quantities(args.curve_length, "--curve-length", "length", "inch")
+        if not length > 0:
+            raise CLIError(f"--curve-length {args.curve_length!r}: a positive length")
+        return curve_route(R, cant, transition, length, straight)
+    run = args.speed_mph * IN_S_PER_MPH * args.duration * 1.001 + args.speed_mph * IN_S_PER_MPH * args.dt
+    rest = run - straight - transition
+    if rest <= 0:
+        raise CLIError(f"the run of {args.duration:g} s ends before the curve: lengthen --duration or shorten "
+                       "--straight and --transition")
+    segs = ([Segment("straight", straight)] if straight else []) + [
+        Segment("transition", transition, 0.0, 1.0 / R, 0.0, cant), Segment("curve", rest, 1.0 / R, 1.0 / R, cant, cant)]
+    return Route(tuple(segs))
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -267,9 +303,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     model = model_for(args.vehicle, getattr(args, "carbody", None), getattr(args, "level", None),
                       getattr(args, "creep_law", None))
     table, profile = geometry_for(args, model)
+    route = _route_of(args)
     try:
         sim = simulate(model, table, args.speed_mph, track_of(args), args.duration, args.seed, dt=args.dt,
-                       save_every=1)
+                       save_every=1, route=route)
     except ExcursionOutOfTable as exc:
         raise CLIError(exc.describe(_length_unit(args, model))) from None
     except ValueError as exc:
@@ -319,8 +356,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     else:
         print(f"{model.name}: {profile}, {sim.inputs['track']}, {quantity(rec, 'inputs.speed_mph', 'g')}, "
               f"{args.duration} s, seed {args.seed}")
+        if route is not None:
+            parts = [f"{sg.kind} {sg.length * 0.0254:.6g} m" + (f" (R {1 / sg.curvature_end * 0.0254:.6g} m, cant "
+                                                                f"{1e3 * sg.cant_end:.4g} mrad)" if sg.kind == "curve" else "")
+                     for sg in route.segments]
+            print("  along the route: " + ", ".join(parts) + "; the statistics are of the run after --transient "
+                  "(in the curve: about its steady-curving state, whose offset is the mean)")
         for k, s_ in stats_.items():
             lo, hi = rec["rms_ci90"][k]
             print(f"  {k:22s} rms {quantity(rec, f'rms.{k}')}  90% [{lo:.5g}, {hi:.5g}]  peak "
-                  f"{quantity(rec, f'peak.{k}', '.4g')}")
+                  f"{quantity(rec, f'peak.{k}', '.4g')}" + (f"  mean {quantity(rec, f'mean.{k}', '.4g')}"
+                                                             if route is not None else ""))
     return 0
