@@ -18,7 +18,9 @@ parameters, gains and geometry columns):
 * ``rhs_curve_local(x, u, c, p, V, g) -> xdot`` and ``wheel_rail_forces_curve_local(x, u, c, p, V, g) -> Y``: the
   same on a curved, canted track, c = (kappa, kappadot, phi_se, phidot_se) the curvature [1/in], its rate, the cant
   [rad] and its rate at the carbody's centre (manifest ``curve_inputs``; the assumptions the curve adds are the
-  manifest's ``curving_assumptions``); with c = 0 they equal ``rhs_local`` and ``wheel_rail_forces_local``;
+  manifest's ``curving_assumptions``); with c = 0 they equal ``rhs_local`` and ``wheel_rail_forces_local``; at the
+  general level ``wheel_forces_curve_local(x, u, c, p, V, g) -> W``, per wheelset each wheel's lateral force and
+  load and wear number [Y_L, Q_L, Y_R, Q_R, Tgamma_L, Tgamma_R] (lbf);
 * ``z(x, u, p) -> z``: the inputs of the nonlinear elements, by their docs/design.md names;
 * ``eqlin(gains, p, V) -> (M, C, K, B0, B1)``: M y'' + C y' + K y = B0 u + B1 u_dot, every nonlinearity a gain;
 * ``delays(p, V) -> tau``: the time each axle runs behind the first;
@@ -54,7 +56,8 @@ __all__ = ["build_functions", "write_model", "derivation_sources_hash", "GEOMETR
 
 #: the excursion grid of the geometry tables: +-1 in at 0.01 in, as the thesis's 8 x 201 table (Chapter 3)
 GEOMETRY_GRID = np.round(np.linspace(-1.0, 1.0, 201), 12)
-FUNCTION_NAMES = ("rhs_local", "wheel_rail_forces_local", "rhs_curve_local", "wheel_rail_forces_curve_local", "z",
+FUNCTION_NAMES = ("rhs_local", "wheel_rail_forces_local", "rhs_curve_local", "wheel_rail_forces_curve_local",
+                  "wheel_forces_curve_local", "z",
                   "eqlin", "delays", "geometry_functions", "element_inputs", "eqlin_elements", "geometry_at")
 
 
@@ -179,6 +182,12 @@ def _curve_functions(model: VehicleModel, mapping: dict, cache: dict, w, sx_args
     out["wheel_rail_forces_curve_local"] = ca.Function(
         "wheel_rail_forces_curve_local", [X, U, C, P, VV, GA], [y_core(Q_full, QD_full, U[:m], U[m:], C, P, VV, GA)],
         names, ["Y"])
+    if model.curve_wheel_forces:
+        W = to_casadi([e for row in model.curve_wheel_forces for e in row], cmap, cache)
+        w_core = ca.Function("wheel_forces_curve_core", [q, qd, u, ud, c, p, V, geo], [W])
+        out["wheel_forces_curve_local"] = ca.Function(
+            "wheel_forces_curve_local", [X, U, C, P, VV, GA], [w_core(Q_full, QD_full, U[:m], U[m:], C, P, VV, GA)],
+            names, ["W"])
     return out
 
 

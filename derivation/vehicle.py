@@ -127,6 +127,11 @@ class VehicleModel:
         ``residuals``.
     curve_wheel_rail_forces : list of sympy.Expr
         ``wheel_rail_forces`` on the curved track.
+    curve_wheel_forces : list of list or None
+        At the general level, per wheelset (front first) [Y_L, Q_L, Y_R, Q_R, Tgamma_L, Tgamma_R] on the curved
+        track: each wheel's lateral force from its rail in the track plane and its wheel load
+        (:func:`railgen.derivation.wheelset.wheel_forces`), and its creep work per unit distance, the wear number
+        T gamma = -(F_x xi_x + F_y xi_y); None at the other levels (their grouped terms hold no wheel alone).
     """
 
     name: str
@@ -165,6 +170,7 @@ class VehicleModel:
     curve: tuple = S.CURVE
     curve_residuals: list = None
     curve_wheel_rail_forces: list = None
+    curve_wheel_forces: list = None
 
 
 def standard_gravity_in() -> float:
@@ -479,7 +485,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
     if missing:
         raise ValueError(f"level {level!r} uses the profile constants {', '.join(PROFILE_CONSTANTS[c] for c in needed)} "
                          f"(A.8.17); add {', '.join(missing)} to [parameters] of {d.source}")
-    lat_cv, yaw_cv, _ = _level_equations(level, creep_law, contact_model, True)
+    lat_cv, yaw_cv, eqs_cv = _level_equations(level, creep_law, contact_model, True)
+    per_wheel = _wheel_force_terms(contact_model, eqs_cv) if level == "general" else None
     gravity = scope[d.gravity] if d.gravity else sp.Float(standard_gravity_in())
     lat_th = yaw_th = None
     if level == "thesis":
@@ -494,7 +501,7 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                        for sym, (role, default) in POLACH_ROLES.items()},
                     **{c: scope[name] for c, name in PROFILE_CONSTANTS.items() if name in scope}}
     residuals, eqlin, mixed_residuals, curve_residuals = [], [], [], []
-    ws_eq, ws_mixed, wheel_rail, ws_curved, wheel_rail_curved = {}, {}, {}, {}, {}
+    ws_eq, ws_mixed, wheel_rail, ws_curved, wheel_rail_curved, wheels_curved = {}, {}, {}, {}, {}, {}
     for ws in wheelsets:
         i = ws.index
         y_, psi_ = ws.dofs["lateral"], ws.dofs["yaw"]
@@ -514,6 +521,8 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
         wheel_rail[i] = -lat_nl.xreplace(contact)
         cv = {**nl, S.g: gravity, S.F_susp_y: Q_of["curved"][y_], S.M_susp_z: Q_of["curved"][psi_]}
         ws_curved[i] = (lat_cv.xreplace(cv), yaw_cv.xreplace(cv))
+        if per_wheel is not None:
+            wheels_curved[i] = [e.xreplace(cv) for e in per_wheel]
         # on the curved track the lateral residual also holds the wheelset's m (V^2 kappa - g phi_se), which is not
         # a force of the rails
         unbalanced = wheel_params[S.M] * (S.V**2 * S.kappa - gravity * S.phi_se)
@@ -581,7 +590,21 @@ def assemble(description: VehicleDescription, variant: str, level: str | None = 
                         wheel_rail_forces=[wheel_rail[ws.index] for ws in wheelsets],
                         geometry_columns=geometry_columns, contact=contact_model,
                         gravity_roll=gravity_roll_terms, curve_residuals=curve_residuals,
-                        curve_wheel_rail_forces=[wheel_rail_curved[ws.index] for ws in wheelsets])
+                        curve_wheel_rail_forces=[wheel_rail_curved[ws.index] for ws in wheelsets],
+                        curve_wheel_forces=None if per_wheel is None else [wheels_curved[ws.index] for ws in wheelsets])
+
+
+def _wheel_force_terms(contact: ContactModel, eqs) -> list:
+    """[Y_L, Q_L, Y_R, Q_R, Tgamma_L, Tgamma_R] of the general level on a curved track, in the wheelset's symbols
+    (creep forces by the level's creep law, creepages of A.7.10-A.7.11)."""
+    from .kinematics import reduced_creepages
+    from .wheelset import wheel_forces
+    shift = contact.contact_position == "table"
+    w = wheel_forces(shift, contact.roll_lever)
+    xi = reduced_creepages(small_contact_angles=False, contact_shift=shift, curving=True)
+    F = eqs.creep_forces
+    wear = [-(F[S.F_Lx] * xi["xi_xL"] + F[S.F_Ly] * xi["xi_yL"]), -(F[S.F_Rx] * xi["xi_xR"] + F[S.F_Ry] * xi["xi_yR"])]
+    return [w["Y_L"].subs(F), w["Q_L"].subs(F), w["Y_R"].subs(F), w["Q_R"].subs(F), *wear]
 
 
 def _frame_acceleration(direction: str, gravity: sp.Expr) -> sp.Expr:

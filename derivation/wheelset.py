@@ -24,7 +24,7 @@ __all__ = [
     "tau_inertia", "tau_vertical_creep", "tau_creep_moment", "tau_suspension", "NORMAL_LOAD_TAGS",
     "Fz_star", "Mphi_star", "newton_euler", "normal_load_problem", "normal_loads", "Assumption",
     "GENERAL_ASSUMPTIONS", "GeneralEquations", "general_equations", "gravitational_definitions",
-    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS", "CURVING_ASSUMPTIONS", "NO_CURVE",
+    "CONTACT_SHIFT_LIFTS", "ROLL_LEVERS", "CURVING_ASSUMPTIONS", "NO_CURVE", "wheel_forces",
 ]
 
 # Tags on the contributions to the normal-load problem, so that A.6.5-A.6.8 and A.6.13 can remove them by name.
@@ -370,3 +370,33 @@ def general_equations(contact_shift: bool = False, roll_lever: str = "exact", cu
         assumptions += CURVING_ASSUMPTIONS
     return GeneralEquations(lateral=lateral, yaw=yaw_, definitions=definitions,
                             normal_load_static=static, assumptions=assumptions)
+
+
+@lru_cache(maxsize=None)
+def wheel_forces(contact_shift: bool = False, roll_lever: str = "exact") -> dict:
+    """Each wheel's forces from its rail, in the track axes, as the general equations have them (on a curved track).
+
+    Y is the lateral force in the track plane (positive towards +j): the wheel's creep forces' component and its
+    normal force's, -n tan(inclination) on the left wheel; Q is the wheel load, the normal force's component normal
+    to the track plane, n_L or n_R of the quasi-static normal-load problem (A.4.3-A.4.6, A.6.5-A.6.8, A.6.13: the
+    creep forces' components normal to the track neglected).  Y is first order in the small angles and the curve's
+    inputs, as the lateral equation.  With ``contact_shift`` the two wheels' Y sum to the normal and creep forces of
+    the lateral equation exactly; without, the lateral equation drops the products of both wheels' contact-angle
+    tangents (``one_wheel_on_flange``, A.6.12) and the wheels' exact Y sum to it up to those.
+
+    Returns
+    -------
+    dict
+        ``Y_L``, ``Y_R``, ``Q_L``, ``Q_R`` in the creep force symbols and the rail geometry.
+    """
+    arm_left, arm_right = _normal_load_arms(roll_lever) if contact_shift else _leading_arms(False)
+    A, _, F_rhs, M_rhs = normal_load_problem(arm_left, arm_right, {tag: 0 for tag in NORMAL_LOAD_TAGS})
+    rhs = {Fz_star: F_rhs, Mphi_star: M_rhs}
+    nL, nR = (n.subs(rhs) for n in normal_loads(A))
+    small = SMALL_ANGLES + CURVE
+    out = {}
+    for side, creep, normal, n in (("L", ct.creep_force_left, ct.normal_force_left.subs(ct.n_L, nL), nL),
+                                   ("R", ct.creep_force_right, ct.normal_force_right.subs(ct.n_R, nR), nR)):
+        out[f"Y_{side}"] = sp.expand(truncate(creep[1] + normal[1], small, order=1))
+        out[f"Q_{side}"] = n
+    return out

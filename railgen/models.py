@@ -428,7 +428,7 @@ class GeneratedModel:
 
 
 #: the functions that read the geometry: saved as ``<name>_local`` (geometry at the axles), bound to a table on load
-_BOUND = ("rhs", "wheel_rail_forces", "rhs_curve", "wheel_rail_forces_curve")
+_BOUND = ("rhs", "wheel_rail_forces", "rhs_curve", "wheel_rail_forces_curve", "wheel_forces_curve")
 
 
 class ModelOnGeometry:

@@ -411,17 +411,19 @@ def speed_in(system: str):
 def curving_units(system: str) -> dict:
     """The units a curving table prints in a system, with the conversions from the internal ones: ``length``
     (displacements: in or mm), ``length_long`` (radii: in or m), ``speed``, ``acceleration`` (in/s^2 or m/s^2),
-    ``force`` (lbf or kN); ``to_<name>`` the conversion of each."""
+    ``force`` (lbf or kN), ``wear`` (the wear number T gamma: lbf or N); ``to_<name>`` the conversion of each."""
     if system == "us":
         same = (lambda v: v)
         return {"length": "in", "length_long": "in", "speed": "mph", "acceleration": "in/s^2", "force": "lbf",
-                "to_length": same, "to_long": same, "to_speed": same, "to_acceleration": same, "to_force": same}
+                "wear": "lbf", "to_length": same, "to_long": same, "to_speed": same, "to_acceleration": same,
+                "to_force": same, "to_wear": same}
     f_mm, f_m, f_a, f_kn = (_factor(a, b) for a, b in (("in", "mm"), ("in", "m"), ("in/s**2", "m/s**2"),
                                                         ("lbf", "kN")))
     _, speed = speed_in("si")
-    return {"length": "mm", "length_long": "m", "speed": "km/h", "acceleration": "m/s^2", "force": "kN",
+    return {"length": "mm", "length_long": "m", "speed": "km/h", "acceleration": "m/s^2", "force": "kN", "wear": "N",
             "to_length": lambda v: v * f_mm, "to_long": lambda v: v * f_m, "to_speed": speed,
-            "to_acceleration": lambda v: v * f_a, "to_force": lambda v: v * f_kn}
+            "to_acceleration": lambda v: v * f_a, "to_force": lambda v: v * f_kn,
+            "to_wear": lambda v: v * f_kn * 1000.0}
 
 
 def rename_path(path: str, system: str) -> str:

@@ -220,6 +220,18 @@ def test_the_rails_carry_the_unbalanced_centrifugal_force(name, vehicle, radius_
     assert r.unbalanced_acceleration_in_s2 == pytest.approx(V**2 * curve.curvature - g * curve.cant, rel=1e-12)
     # the outer rail is on the curve's outside: the leading wheelset moves towards it
     assert np.sign(r.lateral_in[0]) == -np.sign(curve.curvature)
+    # at the general level each wheel's forces: their lateral forces sum to the wheelset's (the contact points at
+    # the table's positions: the lateral equation's normal forces exact), the loads to the axle load, and the creep
+    # work is positive; the thesis level has no wheel alone
+    if "general" in name:
+        load = P[d.wheelset["axle_load"]]
+        for w, Y in zip(r.wheels, r.wheel_rail_force_lbf):
+            assert w["Y_L_lbf"] + w["Y_R_lbf"] == pytest.approx(Y, rel=1e-10)
+            assert w["Q_L_lbf"] + w["Q_R_lbf"] == pytest.approx(load, rel=1e-10)
+            assert w["Y_over_Q_L"] == pytest.approx(w["Y_L_lbf"] / w["Q_L_lbf"], rel=1e-12)
+            assert w["T_gamma_L_lbf"] > 0 and w["T_gamma_R_lbf"] > 0
+    else:
+        assert r.wheels == []
 
 
 def test_a_run_through_a_transition_settles_onto_the_steady_state():

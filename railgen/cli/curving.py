@@ -174,6 +174,18 @@ def _print_curving(model, cases, label: str, system: str) -> None:
         print(f"  {u['to_long'](cv['radius_in']):9.1f} {1e3 * cv['cant_rad']:7.2f} "
               f"{u['to_speed'](c.inputs['speed_mph']):7.1f} {u['to_acceleration'](c.unbalanced_acceleration_in_s2):7.3f}"
               f"  {cols}  {c.method}")
+    if any(c.wheels for c in cases):
+        print(f"  per wheel (the general level): Y/Q of the left and right wheel, and their wear numbers T gamma "
+              f"[{u['wear']}]")
+        for c in cases:
+            if not c.wheels:
+                continue
+            cv = c.inputs["curve"]
+            cols = "   ".join(f"ws{i + 1} {w['Y_over_Q_L']:+.3f} {w['Y_over_Q_R']:+.3f} "
+                               f"{u['to_wear'](w['T_gamma_L_lbf']):.3g} {u['to_wear'](w['T_gamma_R_lbf']):.3g}"
+                               for i, w in enumerate(c.wheels))
+            print(f"  {u['to_long'](cv['radius_in']):9.1f} {1e3 * cv['cant_rad']:7.2f} "
+                  f"{u['to_speed'](c.inputs['speed_mph']):7.1f}  {cols}")
     print("  a_n = V^2/R - g phi_se (towards the outside); y the lateral displacement (negative: towards the right "
           "rail); aoa the angle of attack (positive: pointing to the outer rail); Y the rails' lateral force on the "
           "wheelset (EN 14363's sum Y is its negative)")

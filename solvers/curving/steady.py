@@ -83,6 +83,12 @@ class CurvingResult:
         The mass of the bodies with a lateral coordinate [lbf s^2/in] (the half carbody's half).
     method : CurvingMethod or None
         How the steady state was found (None where none was).
+    wheels : list of dict
+        At the general level (each wheel's contact is its own there), per wheelset: ``Y_L_lbf``, ``Y_R_lbf`` each
+        wheel's lateral force from its rail (positive towards +y), ``Q_L_lbf``, ``Q_R_lbf`` the wheel loads,
+        ``Y_over_Q_L``, ``Y_over_Q_R`` (signed; EN 14363's derailment quotient is the flanging wheel's),
+        ``T_gamma_L_lbf``, ``T_gamma_R_lbf`` the wear numbers (creep work per unit distance).  Empty at the other
+        levels.
     """
 
     inputs: dict
@@ -97,6 +103,7 @@ class CurvingResult:
     unbalanced_acceleration_in_s2: float = 0.0
     lateral_mass_lbf_s2_in: float = 0.0
     method: CurvingMethod | None = None
+    wheels: list = field(default_factory=list)
 
     @property
     def converged(self) -> bool:
@@ -123,7 +130,8 @@ class CurvingResult:
                 "wheel_rail_force_lbf": list(self.wheel_rail_force_lbf), "body_states": dict(self.body_states),
                 "unbalanced_acceleration_in_s2": float(self.unbalanced_acceleration_in_s2),
                 "lateral_mass_lbf_s2_in": float(self.lateral_mass_lbf_s2_in),
-                "unbalanced_force_lbf": float(self.unbalanced_force_lbf), "balance": self.balance}
+                "unbalanced_force_lbf": float(self.unbalanced_force_lbf), "balance": self.balance,
+                "wheels": [dict(w) for w in self.wheels]}
 
 
 def curving_equilibrium(lin: _Linearizer, V_in_s: float, x0=None, *, tol: float = 1e-10):
@@ -215,6 +223,14 @@ def steady_curving(model, geometry, speed_mph: float, curve: Curve, *, parameter
                 and r.index == roles[i].index) for i in lat]
     forces = model.on_geometry(lin.table).curve_function("wheel_rail_forces_curve")
     Y = np.asarray(forces(x, np.zeros(len(model.manifest["inputs"])), curve.inputs(), lin.p, V)).ravel()
+    wheels = []
+    if "wheel_forces_curve_local" in model.manifest["functions"]:
+        Wf = model.on_geometry(lin.table).curve_function("wheel_forces_curve")
+        W = np.asarray(Wf(x, np.zeros(len(model.manifest["inputs"])), curve.inputs(), lin.p, V)).ravel()
+        for YL, QL, YR, QR, TL, TR in W.reshape(-1, 6):
+            wheels.append({"Y_L_lbf": float(YL), "Q_L_lbf": float(QL), "Y_R_lbf": float(YR), "Q_R_lbf": float(QR),
+                           "Y_over_Q_L": float(YL / QL), "Y_over_Q_R": float(YR / QR),
+                           "T_gamma_L_lbf": float(TL), "T_gamma_R_lbf": float(TR)})
     side = 1.0 if curve.curvature >= 0 else -1.0
     coord_roles = model.coordinate_roles
     lateral_mass = float(sum(m for m, r in zip(lin.mass, coord_roles) if r.dof == "lateral"))
@@ -224,7 +240,7 @@ def steady_curving(model, geometry, speed_mph: float, curve: Curve, *, parameter
               "parameters": dict(parameters or {})}
     return CurvingResult(inputs, status, float(res), x, [float(x[i]) for i in lat], [float(x[k]) for k in yaw],
                          [float(-side * x[k]) for k in yaw], [float(y) for y in Y], others, float(a_n), lateral_mass,
-                         how if ok else None)
+                         how if ok else None, wheels)
 
 
 def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, parameters=None, **options):
