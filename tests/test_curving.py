@@ -309,3 +309,25 @@ def test_simulate_command_runs_into_a_curve(capsys):
         assert out["mean"][f"excursion_{i}"] == pytest.approx(y * 0.0254, rel=0.1)
     assert main(["simulate", "--vehicle", "coach", "--speed", "160km/h", "--duration", "2", "--cant", "110mm"]) == 2
     assert "--cant needs --radius" in capsys.readouterr().err
+
+
+def test_curving_sensitivities_equal_differences_of_the_re_solved_steady_state():
+    """The exact sensitivities of steady curving (implicit function theorem, CasADi AD) equal central differences of
+    the steady state solved again at perturbed parameters (the coach in R 600 m at 80 km/h), to 1e-5; the wheelsets'
+    displacements do not depend on the secondary lateral stiffness, and the exact derivative says so."""
+    from railgen.solvers.curving import curving_sensitivity
+    m, geo = _vehicle_case("coach_half_thesis", "coach")
+    curve, v = Curve.from_radius(600 / 0.0254), 80 / 1.609344
+    P = dict(zip(m.parameter_names, m.parameters()))
+    exact = curving_sensitivity(m, geo, v, curve, ["kpx", "kpy", "ksy"])
+    for name in ("kpx", "kpy", "ksy"):
+        h = 1e-4 * P[name]
+        up, down = (steady_curving(m, geo, v, curve, parameters={name: P[name] + s * h}) for s in (1, -1))
+        for key in ("lateral_in", "angle_of_attack_rad", "wheel_rail_force_lbf"):
+            fd = (np.array(getattr(up, key)) - np.array(getattr(down, key))) / (2 * h)
+            # (a quantity that does not depend on the parameter: compared at a millionth of its own size per
+            # unit of the parameter's own size)
+            scale = 1e-6 * np.max(np.abs(getattr(up, key))) / P[name]
+            np.testing.assert_allclose(exact[name][key], fd, rtol=1e-5, atol=scale)
+    with pytest.raises(ValueError, match="unknown parameters"):
+        curving_sensitivity(m, geo, v, curve, ["no_such_parameter"])

@@ -29,7 +29,7 @@ from ..simulation.route import Curve
 from ..stability.linear_stability import IN_S_PER_MPH, _Linearizer
 
 __all__ = ["CurvingStatus", "CurvingMethod", "CurvingResult", "steady_curving", "curving_equilibrium",
-           "linear_stability_in_curve"]
+           "linear_stability_in_curve", "curving_sensitivity"]
 
 
 class CurvingStatus(ValueEnum):
@@ -272,3 +272,67 @@ def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, para
 
     return linear_stability(model, geometry, speeds_mph, parameters=parameters, curve=curve,
                             equilibrium=equilibrium, **options)
+
+
+def curving_sensitivity(model, geometry, speed_mph: float, curve: Curve, names, *, parameters=None,
+                        result: CurvingResult | None = None) -> dict:
+    """Exact design sensitivities of steady curving: d(output)/d(parameter) at the steady state, by the implicit
+    function theorem on its equations.
+
+    With f(x, p) = 0 the accelerations and internal rates at the steady state (rates zero), dx/dp = -f_x^-1 f_p
+    (CasADi AD of the curved-track right-hand side, the geometry table read as the model reads it); the rails'
+    forces add their own partial, dY/dp = Y_x dx/dp + Y_p.
+
+    Parameters
+    ----------
+    model, geometry, speed_mph, curve, parameters
+        As for :func:`steady_curving`.
+    names : sequence of str
+        The parameters to differentiate by (names of ``model.parameter_names``).
+    result : CurvingResult, optional
+        The steady state (default: solved here).
+
+    Returns
+    -------
+    dict
+        Parameter name -> {``lateral_in``, ``yaw_rad``, ``angle_of_attack_rad``, ``wheel_rail_force_lbf``}: each a
+        list over the wheelsets of the derivative per unit of the parameter (its internal unit).
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter name, or a steady state that was not found.
+    """
+    import casadi as ca
+    unknown = [n for n in names if n not in model.parameter_names]
+    if unknown:
+        raise ValueError(f"unknown parameters {', '.join(unknown)}; the model's: {', '.join(model.parameter_names)}")
+    r = result if result is not None else steady_curving(model, geometry, speed_mph, curve, parameters=parameters)
+    if not r.converged:
+        raise ValueError(f"no steady state to differentiate ({r.status}) at {speed_mph:g} mph")
+    lin = _Linearizer(model, geometry, parameters, curve.inputs())
+    bound = model.on_geometry(lin.table)
+    V = float(speed_mph) * IN_S_PER_MPH
+    u = np.zeros(len(model.manifest["inputs"]))
+    c = curve.inputs()
+    cols = [model.parameter_names.index(n) for n in names]
+    jac = {}
+    for fname in ("rhs_curve", "wheel_rail_forces_curve"):
+        f = bound.curve_function(fname)
+        X, P = ca.SX.sym("x", f.size1_in(0)), ca.SX.sym("p", f.size1_in(3))
+        out = f(X, u, c, P, V)
+        jac[fname] = ca.Function(f"{fname}_sens", [X, P], [ca.jacobian(out, X), ca.jacobian(out, P)])
+    fx, fp = (np.asarray(m) for m in jac["rhs_curve"](r.state, lin.p))
+    J = fx[np.ix_(lin.rate_rows, lin.disp)]
+    dx = np.zeros((lin.n, len(cols)))
+    dx[lin.disp] = -np.linalg.solve(J, fp[np.ix_(lin.rate_rows, cols)])
+    yx, yp = (np.asarray(m) for m in jac["wheel_rail_forces_curve"](r.state, lin.p))
+    dY = yx @ dx + yp[:, cols]
+    lat = model.wheelset_lateral_indices()
+    roles = model.state_roles
+    yaw = [next(k for k, ro in enumerate(roles) if ro.body == "wheelset" and ro.dof == "yaw" and not ro.rate
+                and ro.index == roles[i].index) for i in lat]
+    side = 1.0 if curve.curvature >= 0 else -1.0
+    return {n: {"lateral_in": [float(v) for v in dx[lat, j]], "yaw_rad": [float(v) for v in dx[yaw, j]],
+                "angle_of_attack_rad": [float(-side * v) for v in dx[yaw, j]],
+                "wheel_rail_force_lbf": [float(v) for v in dY[:, j]]} for j, n in enumerate(names)}
