@@ -5,8 +5,8 @@ import argparse
 import json
 
 from ..units import rename_path
-from .common import (CLIError, geometry_for, model_for, quantity, record_in_units, refuse_unused, run_case,
-                     sl_options, speed_range, track_of)
+from .common import (CLIError, cant_of, geometry_for, lengths_in, model_for, quantity, record_in_units, refuse_unused,
+                     run_case, sl_options, speed_range, track_of)
 
 
 def _cmd_statlin(args: argparse.Namespace) -> int:
@@ -75,11 +75,10 @@ def _curve_of(args):
             raise CLIError("--cant needs --radius (the curve it is the cant of)")
         return None
     from ..solvers.simulation.route import Curve
-    from .curving import _cant, _quantities
-    radius = _quantities(args.radius, "--radius", "length", "inch")
+    radius = lengths_in(args.radius, "--radius", "inch")
     if len(radius) != 1 or radius[0] == 0:
         raise CLIError(f"--radius {args.radius!r}: one nonzero radius, e.g. 1600m")
-    cant = _cant(args.cant or "0mm", args.cant_base)
+    cant = cant_of(args.cant or "0mm", args.cant_base)
     return Curve.from_radius(radius[0], cant if radius[0] > 0 else -cant)
 
 
@@ -268,19 +267,18 @@ def _route_of(args):
         return None
     from ..solvers.simulation.route import Route, Segment, curve_route
     from ..units import IN_S_PER_MPH
-    from .curving import _cant, _quantities
-    radius = _quantities(args.radius, "--radius", "length", "inch")
+    radius = lengths_in(args.radius, "--radius", "inch")
     if len(radius) != 1 or radius[0] == 0:
         raise CLIError(f"--radius {args.radius!r}: one nonzero radius, e.g. 1600m")
     R = radius[0]
-    cant = _cant(args.cant or "0mm", args.cant_base)
+    cant = cant_of(args.cant or "0mm", args.cant_base)
     cant = cant if R > 0 else -cant
-    (transition,), (straight,) = (_quantities(v, o, "length", "inch") for v, o in
+    (transition,), (straight,) = (lengths_in(v, o, "inch") for v, o in
                                   ((args.transition, "--transition"), (args.straight, "--straight")))
     if not transition > 0 or straight < 0:
         raise CLIError("--transition must be a positive length and --straight not negative")
     if args.curve_length is not None:
-        (length,) = _quantities(args.curve_length, "--curve-length", "length", "inch")
+        (length,) = lengths_in(args.curve_length, "--curve-length", "inch")
         if not length > 0:
             raise CLIError(f"--curve-length {args.curve_length!r}: a positive length")
         return curve_route(R, cant, transition, length, straight)

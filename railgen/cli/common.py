@@ -387,3 +387,42 @@ def add_case_options(p, speed: bool):
     if speed:
         add_speed_options(p, required=True)
 
+
+def lengths_in(text: str, option: str, unit: str) -> list:
+    """A comma-separated list of lengths with their units (``1600m,800m``; pint parses each) in ``unit``, or a
+    CLIError naming the option."""
+    import pint
+    out = []
+    for part in str(text).split(","):
+        try:
+            q = _units().Quantity(part.strip())
+            if not isinstance(q, pint.Quantity) or q.dimensionless:
+                raise ValueError
+            out.append(float(q.to(unit).magnitude))
+        except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError):
+            raise CLIError(f"{option} {text!r}: {part.strip()!r} is not a length with its unit, e.g. 1600m") from None
+    return out
+
+
+def cant_of(text: str, base: str) -> float:
+    """The cant angle [rad] from ``--cant``: a height of the outer rail (over ``--cant-base``) or an angle."""
+    import pint
+    from ..solvers.simulation.route import cant_angle
+    ureg = _units()
+    try:
+        q = ureg.Quantity(str(text).strip())
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError):
+        raise CLIError(f"--cant {text!r}: give the outer rail's height with its unit (110mm) or an angle "
+                       "(0.0734rad, 4.2deg)") from None
+    if not isinstance(q, pint.Quantity):
+        q = ureg.Quantity(float(q), "dimensionless")
+    if q.check("[length]"):
+        b = lengths_in(base, "--cant-base", "mm")[0]
+        try:
+            return cant_angle(float(q.to("mm").magnitude), b)
+        except ValueError as exc:
+            raise CLIError(f"--cant {text!r}: {exc}") from None
+    if q.dimensionless and q.units != ureg.dimensionless:                  # an angle: rad, deg
+        return float(q.to("radian").magnitude)
+    raise CLIError(f"--cant {text!r}: give the outer rail's height with its unit (110mm) or an angle with its unit "
+                   "(0.0734rad, 4.2deg)")

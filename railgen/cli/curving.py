@@ -7,52 +7,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from .common import (CLIError, add_units_option, floats, geometry_for, model_for, record_in_units, speed_in_mph,
-                     speed_range, speeds_in_mph)
+from .common import (CLIError, add_units_option, cant_of, floats, geometry_for, lengths_in, model_for,
+                     record_in_units, speed_in_mph, speed_range, speeds_in_mph)
 
 __all__ = ["add_curving_parser", "run_curving"]
-
-
-def _quantities(text: str, option: str, dimension: str, unit: str) -> list:
-    """A comma-separated list of quantities (``1600m,800m``; pint parses each) in ``unit``."""
-    import pint
-    from ..units import unit_registry
-    out = []
-    for part in str(text).split(","):
-        try:
-            q = unit_registry().Quantity(part.strip())
-            if not isinstance(q, pint.Quantity) or q.dimensionless:
-                raise ValueError
-            out.append(float(q.to(unit).magnitude))
-        except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError):
-            raise CLIError(f"{option} {text!r}: {part.strip()!r} is not a {dimension} with its unit, e.g. "
-                           f"{'1600m' if dimension == 'length' else '110mm'}") from None
-    return out
-
-
-def _cant(text: str, base: str) -> float:
-    """The cant angle [rad] from ``--cant``: a height of the outer rail (over ``--cant-base``) or an angle."""
-    import pint
-    from ..solvers.simulation.route import cant_angle
-    from ..units import unit_registry
-    ureg = unit_registry()
-    try:
-        q = ureg.Quantity(str(text).strip())
-    except (pint.errors.PintError, ValueError, TypeError, AttributeError, SyntaxError):
-        raise CLIError(f"--cant {text!r}: give the outer rail's height with its unit (110mm) or an angle "
-                       "(0.0734rad, 4.2deg)") from None
-    if not isinstance(q, pint.Quantity):
-        q = ureg.Quantity(float(q), "dimensionless")
-    if q.check("[length]"):
-        b = _quantities(base, "--cant-base", "length", "mm")[0]
-        try:
-            return cant_angle(float(q.to("mm").magnitude), b)
-        except ValueError as exc:
-            raise CLIError(f"--cant {text!r}: {exc}") from None
-    if q.dimensionless and q.units != ureg.dimensionless:                  # an angle: rad, deg
-        return float(q.to("radian").magnitude)
-    raise CLIError(f"--cant {text!r}: give the outer rail's height with its unit (110mm) or an angle with its unit "
-                   "(0.0734rad, 4.2deg)")
 
 
 class _Speeds(argparse.Action):
@@ -111,10 +69,10 @@ def run_curving(args: argparse.Namespace) -> int:
     from ..solvers.curving import CurvingStatus, steady_curving
     from ..solvers.simulation.route import Curve
 
-    radii_in = _quantities(args.radius, "--radius", "length", "inch")
+    radii_in = lengths_in(args.radius, "--radius", "inch")
     if any(r == 0 for r in radii_in):
         raise CLIError(f"--radius {args.radius!r}: a radius must not be zero (tangent track is no curve)")
-    cant = _cant(args.cant, args.cant_base)
+    cant = cant_of(args.cant, args.cant_base)
     text = str(args.speeds_mph)
     speeds = speed_range(text) if ("," in text or ":" in text) else floats(text, "--speeds-mph")
     if any(v <= 0 for v in speeds):
