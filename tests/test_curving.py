@@ -331,3 +331,23 @@ def test_curving_sensitivities_equal_differences_of_the_re_solved_steady_state()
             np.testing.assert_allclose(exact[name][key], fd, rtol=1e-5, atol=scale)
     with pytest.raises(ValueError, match="unknown parameters"):
         curving_sensitivity(m, geo, v, curve, ["no_such_parameter"])
+
+
+def test_a_steady_state_lost_by_a_large_speed_step_is_continued_in_smaller_ones():
+    """The linear stability in a curve continues the steady state in speed: from the Cooperrider car's steady state at
+    110 m/s in DYTSI's curve (on its flanges), Newton alone does not reach the one at 130 m/s, while the speed steps
+    halved until each converges do, and what they reach is a steady state (Newton from it stays there)."""
+    from railgen.solvers.curving.steady import _continued_in_speed
+    from railgen.solvers.stability.linear_stability import _Linearizer
+    m, geo = _vehicle_case("cooperrider_full_general_saturated", "cooperrider")
+    curve = Curve.from_radius(1600 / 0.0254, cant_angle(110.0, 1500.0))
+    start = steady_curving(m, geo, 110 / 0.44704, curve)
+    assert start.converged
+    lin = _Linearizer(m, geo, None, curve.inputs())
+    V = 130 / 0.44704 * 17.6
+    assert not lin.equilibrium(V, start.state)[1]
+    x, ok, res = _continued_in_speed(lin, 110 / 0.44704 * 17.6, start.state, V)
+    assert ok and res < 1e-10
+    again = steady_curving(m, geo, 130 / 0.44704, curve, x0=x)
+    assert again.converged and abs(again.balance) < 1e-9
+    np.testing.assert_allclose(again.state, x, atol=1e-12)

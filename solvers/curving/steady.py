@@ -243,13 +243,32 @@ def steady_curving(model, geometry, speed_mph: float, curve: Curve, *, parameter
                          how if ok else None, wheels)
 
 
+def _continued_in_speed(lin: _Linearizer, V_from: float, x_from, V_to: float, min_step: float = 0.05):
+    """The steady state at ``V_to`` continued from the one at ``V_from`` in speed steps, each halved until Newton
+    converges from the last (down to ``min_step`` in/s): (x, converged, residual)."""
+    v, x, step = V_from, np.array(x_from, dtype=float), V_to - V_from
+    res = float("inf")
+    while v != V_to:
+        target = V_to if abs(step) >= abs(V_to - v) else v + step
+        xs, ok, res = lin.equilibrium(target, x)
+        if ok:
+            v, x = target, xs
+            step *= 2.0
+        else:
+            step *= 0.5
+            if abs(step) < min_step:
+                return x, False, res
+    return x, True, res
+
+
 def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, parameters=None, **options):
     """The linear stability of a vehicle in a constant curve: the eigenvalues of the model linearized at its
     steady-curving equilibrium at each speed, and the linear critical speed in the curve.
 
     Every speed's equilibrium is :func:`steady_curving`'s, from the last speed's (the vehicle run into the curve
-    where Newton alone finds none); :func:`railgen.solvers.stability.linear_stability.linear_stability` linearizes
-    there and locates the critical speed.
+    where Newton alone finds none), or, where that fails, the last steady state continued in speed in steps halved
+    until each converges; :func:`railgen.solvers.stability.linear_stability.linear_stability` linearizes there
+    and locates the critical speed.
 
     Parameters
     ----------
@@ -265,10 +284,17 @@ def linear_stability_in_curve(model, geometry, speeds_mph, curve: Curve, *, para
         With ``inputs["curve"]``; a speed without a steady state has the status ``not_converged``.
     """
     from ..stability.linear_stability import linear_stability
+    lin = _Linearizer(model, geometry, parameters, curve.inputs())
+    last: dict = {}
 
     def equilibrium(V_in_s, x0):
         r = steady_curving(model, geometry, V_in_s / IN_S_PER_MPH, curve, parameters=parameters, x0=x0)
-        return r.state, r.converged, r.residual
+        x, ok, res = r.state, r.converged, r.residual
+        if not ok and last:
+            x, ok, res = _continued_in_speed(lin, last["V"], last["x"], V_in_s)
+        if ok:
+            last.update(V=V_in_s, x=x)
+        return x, ok, res
 
     return linear_stability(model, geometry, speeds_mph, parameters=parameters, curve=curve,
                             equilibrium=equilibrium, **options)
