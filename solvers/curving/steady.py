@@ -134,6 +134,11 @@ class CurvingResult:
                 "wheels": [dict(w) for w in self.wheels]}
 
 
+def _wheelset_yaw_indices(model) -> list:
+    """The wheelsets' yaw states, front first (the order of their lateral ones)."""
+    return [model.state_index("wheelset", "yaw", i) for i in range(1, model.n_axles + 1)]
+
+
 def curving_equilibrium(lin: _Linearizer, V_in_s: float, x0=None, *, tol: float = 1e-10):
     """The equilibrium of a linearizer made with a curve at speed ``V_in_s`` (:meth:`railgen.solvers.stability.
     linear_stability._Linearizer.equilibrium`: damped Newton, the curve entered in steps where that fails).  Returns
@@ -219,8 +224,7 @@ def steady_curving(model, geometry, speed_mph: float, curve: Curve, *, parameter
         status = CurvingStatus.OUT_OF_TABLE
     roles = model.state_roles
     names = model.states
-    yaw = [next(k for k, r in enumerate(roles) if r.body == "wheelset" and r.dof == "yaw" and not r.rate
-                and r.index == roles[i].index) for i in lat]
+    yaw = _wheelset_yaw_indices(model)
     forces = model.on_geometry(lin.table).curve_function("wheel_rail_forces_curve")
     Y = np.asarray(forces(x, np.zeros(len(model.manifest["inputs"])), curve.inputs(), lin.p, V)).ravel()
     wheels = []
@@ -355,9 +359,7 @@ def curving_sensitivity(model, geometry, speed_mph: float, curve: Curve, names, 
     yx, yp = (np.asarray(m) for m in jac["wheel_rail_forces_curve"](r.state, lin.p))
     dY = yx @ dx + yp[:, cols]
     lat = model.wheelset_lateral_indices()
-    roles = model.state_roles
-    yaw = [next(k for k, ro in enumerate(roles) if ro.body == "wheelset" and ro.dof == "yaw" and not ro.rate
-                and ro.index == roles[i].index) for i in lat]
+    yaw = _wheelset_yaw_indices(model)
     side = 1.0 if curve.curvature >= 0 else -1.0
     return {n: {"lateral_in": [float(v) for v in dx[lat, j]], "yaw_rad": [float(v) for v in dx[yaw, j]],
                 "angle_of_attack_rad": [float(-side * v) for v in dx[yaw, j]],
